@@ -15,3 +15,5 @@ pub mod rng;
 pub mod signals;
 pub mod state;
 pub mod trajectory;
+pub mod vehicle;
+pub mod world;
