@@ -17,3 +17,6 @@ pub mod state;
 pub mod trajectory;
 pub mod vehicle;
 pub mod world;
+pub mod rotor;
+pub mod controller;
+pub mod rig;

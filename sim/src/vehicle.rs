@@ -40,12 +40,7 @@ pub struct VehicleParams {
 
 impl Default for VehicleParams {
     fn default() -> Self {
-        Self {
-            mass_kg: 0.25,
-            arm_length_m: 0.25,
-            inertia_kg_m2: [0.033, 0.033, 0.061],
-            landing_gear_height_m: 0.05,
-        }
+        Self { mass_kg: 0.25, arm_length_m: 0.25, inertia_kg_m2: [0.033, 0.033, 0.061], landing_gear_height_m: 0.05 }
     }
 }
 
@@ -83,33 +78,23 @@ impl VehicleParams {
     /// moments that satisfy the triangle inequality of a rigid body.
     pub fn validate(&self) -> Result<(), VehicleError> {
         let positive = |field: &'static str, value: f64| {
-            if value.is_finite() && value > 0.0 {
-                Ok(())
-            } else {
-                Err(VehicleError::NotPositive { field, value })
-            }
+            if value.is_finite() && value > 0.0 { Ok(()) } else { Err(VehicleError::NotPositive { field, value }) }
         };
         positive("mass_kg", self.mass_kg)?;
         positive("arm_length_m", self.arm_length_m)?;
         positive("landing_gear_height_m", self.landing_gear_height_m)?;
-        for (field, value) in [
-            "inertia_kg_m2[0] (Jx)",
-            "inertia_kg_m2[1] (Jy)",
-            "inertia_kg_m2[2] (Jz)",
-        ]
-        .into_iter()
-        .zip(self.inertia_kg_m2)
+        for (field, value) in ["inertia_kg_m2[0] (Jx)", "inertia_kg_m2[1] (Jy)", "inertia_kg_m2[2] (Jz)"]
+            .into_iter()
+            .zip(self.inertia_kg_m2)
         {
             positive(field, value)?;
         }
         let [jx, jy, jz] = self.inertia_kg_m2;
         // A relative slack of 1e-12 accepts planar bodies (Jz = Jx + Jy exactly) despite round-off.
         let slack = 1e-12 * (jx + jy + jz);
-        for (lhs_name, lhs, rhs_name, rhs) in [
-            ("Jx + Jy", jx + jy, "Jz", jz),
-            ("Jy + Jz", jy + jz, "Jx", jx),
-            ("Jz + Jx", jz + jx, "Jy", jy),
-        ] {
+        for (lhs_name, lhs, rhs_name, rhs) in
+            [("Jx + Jy", jx + jy, "Jz", jz), ("Jy + Jz", jy + jz, "Jx", jx), ("Jz + Jx", jz + jx, "Jy", jy)]
+        {
             if lhs + slack < rhs {
                 return Err(VehicleError::TriangleInequality {
                     inertia: self.inertia_kg_m2,
@@ -155,11 +140,7 @@ mod tests {
         let expected = [4.0, 7.576, -0.848, 7.576, 0.848, 16.39, 0.0];
         for (i, (got, want)) in a.iter().zip(expected).enumerate() {
             // DESIGN.md quotes four significant figures: compare to half a unit in the last quoted digit.
-            assert!(
-                (got - want).abs() <= 5e-4 * want.abs().max(1.0),
-                "a{} = {got}, want {want}",
-                i + 1
-            );
+            assert!((got - want).abs() <= 5e-4 * want.abs().max(1.0), "a{} = {got}, want {want}", i + 1);
         }
         assert_relative_eq!(a[0], 4.0, max_relative = 1e-15);
         assert_eq!(a[6], 0.0);
@@ -167,26 +148,14 @@ mod tests {
 
     #[test]
     fn impossible_vehicles_are_rejected_with_the_field() {
-        let mut v = VehicleParams {
-            mass_kg: 0.0,
-            ..Default::default()
-        };
+        let mut v = VehicleParams { mass_kg: 0.0, ..Default::default() };
         assert!(v.validate().unwrap_err().to_string().contains("mass_kg"));
-        v = VehicleParams {
-            mass_kg: -1.0,
-            ..Default::default()
-        };
+        v = VehicleParams { mass_kg: -1.0, ..Default::default() };
         assert!(v.validate().unwrap_err().to_string().contains("mass_kg"));
-        v = VehicleParams {
-            inertia_kg_m2: [0.01, 0.01, 0.05],
-            ..Default::default()
-        };
+        v = VehicleParams { inertia_kg_m2: [0.01, 0.01, 0.05], ..Default::default() };
         let msg = v.validate().unwrap_err().to_string();
         assert!(msg.contains("triangle") && msg.contains("Jx + Jy"), "{msg}");
-        v = VehicleParams {
-            inertia_kg_m2: [0.01, f64::NAN, 0.01],
-            ..Default::default()
-        };
+        v = VehicleParams { inertia_kg_m2: [0.01, f64::NAN, 0.01], ..Default::default() };
         assert!(v.validate().unwrap_err().to_string().contains("Jy"));
         assert!(VehicleParams::default().validate().is_ok());
     }

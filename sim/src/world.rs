@@ -19,8 +19,8 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 use rapier3d::prelude::{
-    ColliderBuilder, Group, InteractionGroups, InteractionTestMode, MassProperties, PhysicsWorld,
-    RigidBodyBuilder, RigidBodyHandle,
+    ColliderBuilder, Group, InteractionGroups, InteractionTestMode, MassProperties, PhysicsWorld, RigidBodyBuilder,
+    RigidBodyHandle,
 };
 
 use crate::convert::{from_rapier_rot, from_rapier_vec, to_rapier_rot, to_rapier_vec};
@@ -44,13 +44,7 @@ pub struct WorldConfig {
 
 impl Default for WorldConfig {
     fn default() -> Self {
-        Self {
-            dt_s: 0.001,
-            gravity_m_s2: 9.81,
-            ground: true,
-            solver_iterations: 4,
-            ground_friction: 0.8,
-        }
+        Self { dt_s: 0.001, gravity_m_s2: 9.81, ground: true, solver_iterations: 4, ground_friction: 0.8 }
     }
 }
 
@@ -131,10 +125,7 @@ fn angvel_from_momentum(
     inertia: &Vector3<f64>,
     h_world: &Vector3<f64>,
 ) -> Vector3<f64> {
-    world_from_body
-        * world_from_body
-            .inverse_transform_vector(h_world)
-            .component_div(inertia)
+    world_from_body * world_from_body.inverse_transform_vector(h_world).component_div(inertia)
 }
 
 /// Midpoint angular velocity for one step: the fixed point of `ω = R_mid J⁻¹ R_midᵀ L_mid` with
@@ -167,11 +158,7 @@ const VEHICLE_GROUP: Group = Group::GROUP_1;
 const GROUND_GROUP: Group = Group::GROUP_2;
 
 fn mass_properties(params: &VehicleParams) -> MassProperties {
-    MassProperties::new(
-        rapier3d::math::Vector::ZERO,
-        params.mass_kg,
-        to_rapier_vec(&params.inertia_vector_kg_m2()),
-    )
+    MassProperties::new(rapier3d::math::Vector::ZERO, params.mass_kg, to_rapier_vec(&params.inertia_vector_kg_m2()))
 }
 
 impl World {
@@ -193,20 +180,10 @@ impl World {
             let ground = ColliderBuilder::cuboid(1.0e6, 1.0e6, half_thickness_m)
                 .translation(rapier3d::math::Vector::new(0.0, 0.0, -half_thickness_m))
                 .friction(config.ground_friction)
-                .collision_groups(InteractionGroups::new(
-                    GROUND_GROUP,
-                    VEHICLE_GROUP,
-                    InteractionTestMode::And,
-                ));
+                .collision_groups(InteractionGroups::new(GROUND_GROUP, VEHICLE_GROUP, InteractionTestMode::And));
             physics.colliders.insert(ground);
         }
-        Ok(Self {
-            physics,
-            config,
-            slots: Vec::new(),
-            time_s: 0.0,
-            steps: 0,
-        })
+        Ok(Self { physics, config, slots: Vec::new(), time_s: 0.0, steps: 0 })
     }
 
     /// The world's configuration.
@@ -251,10 +228,7 @@ impl World {
         let position_world = origin_world_m + initial.position_m;
         let angvel_world = initial.world_from_body * initial.angular_velocity_body_rad_s;
         let body = RigidBodyBuilder::dynamic()
-            .pose(rapier3d::math::Pose::from_parts(
-                to_rapier_vec(&position_world),
-                rotation,
-            ))
+            .pose(rapier3d::math::Pose::from_parts(to_rapier_vec(&position_world), rotation))
             .linvel(to_rapier_vec(&initial.velocity_world_m_s))
             .angvel(to_rapier_vec(&angvel_world))
             .additional_mass_properties(mass_properties(params))
@@ -272,14 +246,8 @@ impl World {
             .translation(rapier3d::math::Vector::new(0.0, 0.0, -half_height_m))
             .density(0.0)
             .friction(self.config.ground_friction)
-            .collision_groups(InteractionGroups::new(
-                VEHICLE_GROUP,
-                GROUND_GROUP,
-                InteractionTestMode::And,
-            ));
-        self.physics
-            .colliders
-            .insert_with_parent(collider, handle, &mut self.physics.bodies);
+            .collision_groups(InteractionGroups::new(VEHICLE_GROUP, GROUND_GROUP, InteractionTestMode::And));
+        self.physics.colliders.insert_with_parent(collider, handle, &mut self.physics.bodies);
         let state = RigidState {
             time_s: self.time_s,
             position_world_m: initial.position_m,
@@ -289,10 +257,8 @@ impl World {
             angular_velocity_body_rad_s: initial.angular_velocity_body_rad_s,
             angular_acceleration_body_rad_s2: Vector3::zeros(),
         };
-        let angular_momentum_world = initial.world_from_body
-            * params
-                .inertia_vector_kg_m2()
-                .component_mul(&initial.angular_velocity_body_rad_s);
+        let angular_momentum_world =
+            initial.world_from_body * params.inertia_vector_kg_m2().component_mul(&initial.angular_velocity_body_rad_s);
         self.slots.push(Slot {
             body: handle,
             origin_world_m,
@@ -321,10 +287,7 @@ impl World {
 
     /// Sets the wrench applied during the next step (replaces the previous one).
     pub fn set_wrench(&mut self, id: VehicleId, wrench: Wrench) -> Result<(), WorldError> {
-        let slot = self
-            .slots
-            .get_mut(id.0)
-            .ok_or(WorldError::UnknownVehicle(id.0))?;
+        let slot = self.slots.get_mut(id.0).ok_or(WorldError::UnknownVehicle(id.0))?;
         slot.wrench = wrench;
         Ok(())
     }
@@ -333,18 +296,13 @@ impl World {
     /// The body keeps its velocity; truth a1…a7 follows from the new parameters.
     pub fn set_params(&mut self, id: VehicleId, params: &VehicleParams) -> Result<(), WorldError> {
         params.validate()?;
-        let slot = self
-            .slots
-            .get_mut(id.0)
-            .ok_or(WorldError::UnknownVehicle(id.0))?;
+        let slot = self.slots.get_mut(id.0).ok_or(WorldError::UnknownVehicle(id.0))?;
         if let Some(body) = self.physics.bodies.get_mut(slot.body) {
             body.set_additional_mass_properties(mass_properties(params), true);
         }
         // An instantaneous inertia change keeps the body rates (the payload moves with the body).
         slot.angular_momentum_world = slot.state.world_from_body
-            * params
-                .inertia_vector_kg_m2()
-                .component_mul(&slot.state.angular_velocity_body_rad_s);
+            * params.inertia_vector_kg_m2().component_mul(&slot.state.angular_velocity_body_rad_s);
         slot.params = params.clone();
         Ok(())
     }
@@ -360,12 +318,7 @@ impl World {
                 let force_world = world_from_body * w.force_body_n + w.force_world_n;
                 let torque_world = world_from_body * w.torque_body_nm;
                 let h_mid = slot.angular_momentum_world + torque_world * (0.5 * dt);
-                let omega = midpoint_angvel(
-                    &world_from_body,
-                    &slot.params.inertia_vector_kg_m2(),
-                    &h_mid,
-                    dt,
-                );
+                let omega = midpoint_angvel(&world_from_body, &slot.params.inertia_vector_kg_m2(), &h_mid, dt);
                 slot.angular_momentum_world += torque_world * dt;
                 slot.angvel_set_world = omega;
                 body.reset_forces(false);
@@ -386,12 +339,10 @@ impl World {
                 let contact_dw = from_rapier_vec(body.angvel()) - slot.angvel_set_world;
                 if contact_dw != Vector3::zeros() {
                     let dw_body = world_from_body.inverse_transform_vector(&contact_dw);
-                    slot.angular_momentum_world +=
-                        world_from_body * inertia.component_mul(&dw_body);
+                    slot.angular_momentum_world += world_from_body * inertia.component_mul(&dw_body);
                 }
-                let angvel_body = world_from_body
-                    .inverse_transform_vector(&slot.angular_momentum_world)
-                    .component_div(&inertia);
+                let angvel_body =
+                    world_from_body.inverse_transform_vector(&slot.angular_momentum_world).component_div(&inertia);
                 let velocity = from_rapier_vec(body.linvel());
                 let previous = slot.state;
                 slot.state = RigidState {
@@ -401,9 +352,7 @@ impl World {
                     acceleration_world_m_s2: (velocity - previous.velocity_world_m_s) / dt,
                     world_from_body,
                     angular_velocity_body_rad_s: angvel_body,
-                    angular_acceleration_body_rad_s2: (angvel_body
-                        - previous.angular_velocity_body_rad_s)
-                        / dt,
+                    angular_acceleration_body_rad_s2: (angvel_body - previous.angular_velocity_body_rad_s) / dt,
                 };
             }
         }

@@ -1,0 +1,391 @@
+//! Rotors, motors and the mixer.
+//!
+//! Each rotor makes thrust `T = k_f ω²` along body z and a reaction (drag) torque `k_m ω²` about body z whose sign
+//! is set by its spin direction. Motor speed follows its command through a first-order lag `τ_m ω̇ = ω_cmd − ω`,
+//! discretised exactly per step. Thrust per rotor is limited to `[min_thrust_n, max_thrust_n]`.
+//!
+//! The mixer maps the commanded inputs `U = (U1 [N], U2 [N], U3 [N], U4 [N·m])` to rotor thrusts through the
+//! allocation matrix `A` (`(U1, l·U2, l·U3, U4)ᵀ = A T`) and back. When the command is outside what the rotors can
+//! make, it is reduced in priority order — yaw torque first, then roll/pitch torque, then collective — and the
+//! saturation is reported, never hidden.
+
+use nalgebra::{Matrix4, Vector3, Vector4};
+use serde::{Deserialize, Serialize};
+
+/// Rotor arrangement seen from above (body x forward, y left).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Layout {
+    /// Rotors at ±45° and ±135° from body x (default).
+    #[default]
+    X,
+    /// Rotors on the body axes: front, left, back, right.
+    Plus,
+}
+
+/// Rotor and motor parameters. Defaults suit the paper's 0.25 kg Table 1 vehicle (hover at 0.61 N per rotor,
+/// thrust-to-weight ratio 3.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct RotorConfig {
+    /// Rotor arrangement. Default `x`.
+    pub layout: Layout,
+    /// Thrust coefficient k_f [N/(rad/s)²]. Default 3.0e-6.
+    pub thrust_coefficient_n_per_rad2_s2: f64,
+    /// Drag-torque coefficient k_m [N·m/(rad/s)²]. Default 4.8e-8 (k_m/k_f = 0.016 m).
+    pub drag_coefficient_nm_per_rad2_s2: f64,
+    /// Motor time constant τ_m [s]; 0 makes the motors instantaneous. Default 0.015.
+    pub motor_time_constant_s: f64,
+    /// Maximum thrust of one rotor [N]. Default 2.0.
+    pub max_thrust_n: f64,
+    /// Minimum thrust of one rotor [N] (idle). Default 0.0.
+    pub min_thrust_n: f64,
+}
+
+impl Default for RotorConfig {
+    fn default() -> Self {
+        Self {
+            layout: Layout::X,
+            thrust_coefficient_n_per_rad2_s2: 3.0e-6,
+            drag_coefficient_nm_per_rad2_s2: 4.8e-8,
+            motor_time_constant_s: 0.015,
+            max_thrust_n: 2.0,
+            min_thrust_n: 0.0,
+        }
+    }
+}
+
+/// Why a rotor configuration is impossible.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RotorError {
+    /// A coefficient or limit is out of range.
+    #[error("rotors.{field} {reason}, got {value}")]
+    Invalid {
+        /// Field name.
+        field: &'static str,
+        /// What is wrong.
+        reason: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The allocation matrix is singular (cannot happen for a valid layout and positive coefficients).
+    #[error("rotor allocation matrix is singular")]
+    Singular,
+}
+
+impl RotorConfig {
+    /// Checks ranges: positive coefficients, non-negative time constant, `0 ≤ min_thrust_n < max_thrust_n`.
+    pub fn validate(&self) -> Result<(), RotorError> {
+        let check = |ok: bool, field, reason, value| {
+            if ok { Ok(()) } else { Err(RotorError::Invalid { field, reason, value }) }
+        };
+        let kf = self.thrust_coefficient_n_per_rad2_s2;
+        let km = self.drag_coefficient_nm_per_rad2_s2;
+        check(kf.is_finite() && kf > 0.0, "thrust_coefficient_n_per_rad2_s2", "must be > 0", kf)?;
+        check(km.is_finite() && km > 0.0, "drag_coefficient_nm_per_rad2_s2", "must be > 0", km)?;
+        let tau = self.motor_time_constant_s;
+        check(tau.is_finite() && tau >= 0.0, "motor_time_constant_s", "must be ≥ 0", tau)?;
+        check(
+            self.min_thrust_n.is_finite() && self.min_thrust_n >= 0.0,
+            "min_thrust_n",
+            "must be ≥ 0",
+            self.min_thrust_n,
+        )?;
+        check(
+            self.max_thrust_n.is_finite() && self.max_thrust_n > self.min_thrust_n,
+            "max_thrust_n",
+            "must be finite and above min_thrust_n",
+            self.max_thrust_n,
+        )?;
+        Ok(())
+    }
+}
+
+/// Which limits the mixer hit on one command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Saturation {
+    /// The yaw torque had to be reduced.
+    pub yaw: bool,
+    /// The roll/pitch torques had to be reduced.
+    pub roll_pitch: bool,
+    /// The collective thrust had to be changed (command below idle or above the total maximum).
+    pub collective: bool,
+}
+
+impl Saturation {
+    /// True when any limit was hit.
+    pub fn any(&self) -> bool {
+        self.yaw || self.roll_pitch || self.collective
+    }
+}
+
+/// Allocation between inputs U and rotor thrusts for one vehicle (depends on the arm length and the rotors).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mixer {
+    /// `(U1, l·U2, l·U3, U4)ᵀ = allocation · T`.
+    allocation: Matrix4<f64>,
+    inverse: Matrix4<f64>,
+    arm_length_m: f64,
+    min_thrust_n: f64,
+    max_thrust_n: f64,
+    /// Positions of the rotors in the body frame (z = 0) [m].
+    rotor_positions_body_m: [Vector3<f64>; 4],
+    /// Spin sign of each rotor: +1 when its reaction torque acts about +z.
+    spin_signs: [f64; 4],
+}
+
+impl Mixer {
+    /// Builds the allocation for `config` with arm length `arm_length_m`.
+    pub fn new(config: &RotorConfig, arm_length_m: f64) -> Result<Self, RotorError> {
+        config.validate()?;
+        let angles_rad: [f64; 4] = match config.layout {
+            Layout::X => [45.0_f64, 135.0, 225.0, 315.0].map(f64::to_radians),
+            Layout::Plus => [0.0_f64, 90.0, 180.0, 270.0].map(f64::to_radians),
+        };
+        // Diagonally opposite rotors spin the same way.
+        let spin_signs = [1.0, -1.0, 1.0, -1.0];
+        let ratio_m = config.drag_coefficient_nm_per_rad2_s2 / config.thrust_coefficient_n_per_rad2_s2;
+        let rotor_positions_body_m =
+            angles_rad.map(|a| Vector3::new(arm_length_m * a.cos(), arm_length_m * a.sin(), 0.0));
+        let mut allocation = Matrix4::zeros();
+        for i in 0..4 {
+            let r = rotor_positions_body_m[i];
+            allocation[(0, i)] = 1.0;
+            allocation[(1, i)] = r.y; // torque about x from thrust along z at (x, y): y·T
+            allocation[(2, i)] = -r.x; // torque about y: −x·T
+            allocation[(3, i)] = spin_signs[i] * ratio_m;
+        }
+        let inverse = allocation.try_inverse().ok_or(RotorError::Singular)?;
+        Ok(Self {
+            allocation,
+            inverse,
+            arm_length_m,
+            min_thrust_n: config.min_thrust_n,
+            max_thrust_n: config.max_thrust_n,
+            rotor_positions_body_m,
+            spin_signs,
+        })
+    }
+
+    /// Rotor positions in the body frame [m].
+    pub fn rotor_positions_body_m(&self) -> &[Vector3<f64>; 4] {
+        &self.rotor_positions_body_m
+    }
+
+    /// Spin signs (+1: reaction torque about +z).
+    pub fn spin_signs(&self) -> &[f64; 4] {
+        &self.spin_signs
+    }
+
+    fn wrench_from_inputs(&self, u: &Vector4<f64>) -> Vector4<f64> {
+        Vector4::new(u[0], self.arm_length_m * u[1], self.arm_length_m * u[2], u[3])
+    }
+
+    fn inputs_from_wrench(&self, w: &Vector4<f64>) -> Vector4<f64> {
+        Vector4::new(w[0], w[1] / self.arm_length_m, w[2] / self.arm_length_m, w[3])
+    }
+
+    /// Rotor thrusts [N] that make inputs `u` exactly, ignoring limits.
+    pub fn thrusts_unlimited(&self, u: &Vector4<f64>) -> Vector4<f64> {
+        self.inverse * self.wrench_from_inputs(u)
+    }
+
+    /// Inputs `U` made by rotor thrusts `thrusts_n`.
+    pub fn inputs_from_thrusts(&self, thrusts_n: &Vector4<f64>) -> Vector4<f64> {
+        self.inputs_from_wrench(&(self.allocation * thrusts_n))
+    }
+
+    fn feasible(&self, t: &Vector4<f64>) -> bool {
+        let tol = 1e-12 * self.max_thrust_n;
+        t.iter().all(|&x| x >= self.min_thrust_n - tol && x <= self.max_thrust_n + tol)
+    }
+
+    /// Largest `s ∈ [0, 1]` with `base + s·dir` inside the thrust limits (`base` assumed inside).
+    fn max_scale(&self, base: &Vector4<f64>, dir: &Vector4<f64>) -> f64 {
+        let mut s: f64 = 1.0;
+        for i in 0..4 {
+            if dir[i] > 0.0 {
+                s = s.min(((self.max_thrust_n - base[i]) / dir[i]).max(0.0));
+            } else if dir[i] < 0.0 {
+                s = s.min(((self.min_thrust_n - base[i]) / dir[i]).max(0.0));
+            }
+        }
+        s
+    }
+
+    /// Rotor thrusts for inputs `u` within the limits, with the saturation that was needed. Priority: collective
+    /// thrust is clamped to what four rotors can make, then roll/pitch torque is kept as far as possible, then yaw.
+    pub fn allocate(&self, u: &Vector4<f64>) -> (Vector4<f64>, Saturation) {
+        let full = self.thrusts_unlimited(u);
+        if self.feasible(&full) {
+            return (full, Saturation::default());
+        }
+        let mut saturation = Saturation::default();
+        let collective_max = 4.0 * self.max_thrust_n;
+        let collective_min = 4.0 * self.min_thrust_n;
+        let mut collective = u[0];
+        if !(collective_min..=collective_max).contains(&collective) {
+            collective = collective.clamp(collective_min, collective_max);
+            saturation.collective = true;
+        }
+        let base = self.thrusts_unlimited(&Vector4::new(collective, 0.0, 0.0, 0.0));
+        let roll_pitch = self.thrusts_unlimited(&Vector4::new(0.0, u[1], u[2], 0.0));
+        let yaw = self.thrusts_unlimited(&Vector4::new(0.0, 0.0, 0.0, u[3]));
+        let s_rp = self.max_scale(&base, &roll_pitch);
+        if s_rp < 1.0 {
+            saturation.roll_pitch = true;
+        }
+        let with_rp = base + roll_pitch * s_rp;
+        let s_yaw = self.max_scale(&with_rp, &yaw);
+        if s_yaw < 1.0 {
+            saturation.yaw = true;
+        }
+        let thrusts = (with_rp + yaw * s_yaw).map(|t| t.clamp(self.min_thrust_n, self.max_thrust_n));
+        (thrusts, saturation)
+    }
+}
+
+/// Motor state of one vehicle's four rotors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rotors {
+    config: RotorConfig,
+    mixer: Mixer,
+    /// Rotor speeds [rad/s].
+    speeds_rad_s: Vector4<f64>,
+    /// Thrust efficiency of each rotor in (0, 1] (motor degradation events); 1 is nominal.
+    efficiency: Vector4<f64>,
+    /// Last saturation report.
+    saturation: Saturation,
+}
+
+/// What the rotors did over one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotorOutput {
+    /// Inputs actually applied, recovered from the rotor speeds `(U1 [N], U2 [N], U3 [N], U4 [N·m])`.
+    pub applied_inputs: Vector4<f64>,
+    /// Thrust of each rotor [N].
+    pub thrusts_n: Vector4<f64>,
+    /// Speed of each rotor [rad/s].
+    pub speeds_rad_s: Vector4<f64>,
+    /// Saturation of the command that produced this step.
+    pub saturation: Saturation,
+}
+
+impl Rotors {
+    /// Rotors at rest (zero speed).
+    pub fn new(config: &RotorConfig, arm_length_m: f64) -> Result<Self, RotorError> {
+        Ok(Self {
+            mixer: Mixer::new(config, arm_length_m)?,
+            config: config.clone(),
+            speeds_rad_s: Vector4::zeros(),
+            efficiency: Vector4::repeat(1.0),
+            saturation: Saturation::default(),
+        })
+    }
+
+    /// The mixer.
+    pub fn mixer(&self) -> &Mixer {
+        &self.mixer
+    }
+
+    /// Sets every rotor spinning at the speed that makes inputs `u` (e.g. hover, for a start in the air).
+    pub fn spin_up_to(&mut self, u: &Vector4<f64>) {
+        let (thrusts, _) = self.mixer.allocate(u);
+        self.speeds_rad_s = thrusts.map(|t| (t / self.config.thrust_coefficient_n_per_rad2_s2).max(0.0).sqrt());
+    }
+
+    /// Sets the thrust efficiency of rotor `index` (0–3) to `efficiency` ∈ (0, 1]; out-of-range values are
+    /// clamped. The mixer is not told: it still assumes nominal rotors, as a real flight controller would.
+    pub fn set_efficiency(&mut self, index: usize, efficiency: f64) {
+        if let Some(e) = self.efficiency.get_mut(index) {
+            *e = efficiency.clamp(1e-6, 1.0);
+        }
+    }
+
+    /// Advances the motors by `dt_s` toward the speeds that make the commanded inputs `u` and returns what they
+    /// produced (evaluated at the end of the step, which the physics then applies over the next step).
+    pub fn step(&mut self, u: &Vector4<f64>, dt_s: f64) -> RotorOutput {
+        let (thrusts_cmd, saturation) = self.mixer.allocate(u);
+        self.saturation = saturation;
+        let kf = self.config.thrust_coefficient_n_per_rad2_s2;
+        let tau = self.config.motor_time_constant_s;
+        let blend = if tau > 0.0 { 1.0 - (-dt_s / tau).exp() } else { 1.0 };
+        for i in 0..4 {
+            let target = (thrusts_cmd[i] / kf).max(0.0).sqrt();
+            self.speeds_rad_s[i] += (target - self.speeds_rad_s[i]) * blend;
+        }
+        self.output()
+    }
+
+    /// What the rotors make at their current speeds.
+    pub fn output(&self) -> RotorOutput {
+        let kf = self.config.thrust_coefficient_n_per_rad2_s2;
+        let thrusts_n = self.speeds_rad_s.map(|w| kf * w * w).component_mul(&self.efficiency);
+        RotorOutput {
+            applied_inputs: self.mixer.inputs_from_thrusts(&thrusts_n),
+            thrusts_n,
+            speeds_rad_s: self.speeds_rad_s,
+            saturation: self.saturation,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn mixer_round_trip_is_identity_inside_limits() {
+        for layout in [Layout::X, Layout::Plus] {
+            let config = RotorConfig { layout, ..Default::default() };
+            let mixer = Mixer::new(&config, 0.25).unwrap();
+            for u in [
+                Vector4::new(2.45, 0.0, 0.0, 0.0),
+                Vector4::new(3.0, 0.4, -0.3, 0.01),
+                Vector4::new(1.0, -0.2, 0.2, -0.005),
+            ] {
+                let (t, sat) = mixer.allocate(&u);
+                assert!(!sat.any(), "{layout:?} {u:?} flagged {sat:?}");
+                assert_relative_eq!(mixer.inputs_from_thrusts(&t), u, epsilon = 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn saturation_is_flagged_and_yaw_gives_way_first() {
+        let mixer = Mixer::new(&RotorConfig::default(), 0.25).unwrap();
+        // A yaw torque far beyond authority at hover: roll/pitch kept, yaw reduced.
+        let u = Vector4::new(2.45, 0.2, 0.0, 0.5);
+        let (t, sat) = mixer.allocate(&u);
+        assert!(sat.yaw && !sat.roll_pitch && !sat.collective, "{sat:?}");
+        let made = mixer.inputs_from_thrusts(&t);
+        assert_relative_eq!(made[0], u[0], epsilon = 1e-9);
+        assert_relative_eq!(made[1], u[1], epsilon = 1e-9);
+        assert!(made[3] > 0.0 && made[3] < u[3]);
+        // Collective above four rotors' maximum.
+        let (t, sat) = mixer.allocate(&Vector4::new(100.0, 0.0, 0.0, 0.0));
+        assert!(sat.collective);
+        assert!(t.iter().all(|&x| x <= 2.0 + 1e-12));
+    }
+
+    #[test]
+    fn motors_follow_first_order_lag() {
+        let config = RotorConfig::default();
+        let mut rotors = Rotors::new(&config, 0.25).unwrap();
+        let u = Vector4::new(2.45, 0.0, 0.0, 0.0);
+        let target = (2.45 / 4.0 / config.thrust_coefficient_n_per_rad2_s2).sqrt();
+        let dt = 0.001;
+        let steps = (config.motor_time_constant_s / dt).round() as usize;
+        let mut out = rotors.step(&u, dt);
+        for _ in 1..steps {
+            out = rotors.step(&u, dt);
+        }
+        // After one time constant a first-order lag has covered 1 − e⁻¹ of the way.
+        assert_relative_eq!(out.speeds_rad_s[0] / target, 1.0 - (-1.0_f64).exp(), epsilon = 1e-9);
+        for _ in 0..2000 {
+            out = rotors.step(&u, dt);
+        }
+        assert_relative_eq!(out.applied_inputs, u, epsilon = 1e-9);
+    }
+}
