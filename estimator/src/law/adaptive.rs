@@ -1,0 +1,90 @@
+//! The paper's adaptive law (Zhao et al., eq. 7, 9, 12).
+//!
+//! ```text
+//! Ṗ = −ℓP + YᵀY,   Q̇ = −ℓQ + YᵀX,   P(0) = Q(0) = 0        (eq. 7)
+//! W = P Ẑ − Q                                              (eq. 9)   = −P Z̃ on exact data (eq. 11)
+//! Ẑ' = −Γ W                                                (eq. 12)
+//! ```
+//!
+//! **Theorem 1** (corrected): if Y is persistently exciting so that λmin(P(t)) ≥ σ > 0, then with
+//! V = ½ Z̃ᵀ Γ⁻¹ Z̃ one has V̇ = −Z̃ᵀ P Z̃ ≤ −μ V, μ = 2σ/λmax(Γ⁻¹), so Z̃ → 0 exponentially. The paper's proof
+//! writes λmax(P) > σ; the bound needs λmin. Each block converges on its own, at its own σ.
+//!
+//! Discretisation: P and Q by exact exponential forgetting per step ([`Information`]), and eq. (12) by the
+//! implicit step (I + dt Γ P_n) Ẑ_n = Ẑ_n−1 + dt Γ Q_n, stable for any Γ, ℓ and dt (the explicit step would
+//! need dt·Γ·λmax(P) < 2). On exact data the discrete error obeys Γ^(−½)Z̃_n = (I + dt Γ^½PΓ^½)⁻¹ Γ^(−½)Z̃_n−1,
+//! so V_n ≤ V_n−1 / (1 + dt σ/λmax(Γ⁻¹))², the discrete counterpart of μ (→ e^(−μ dt) as dt → 0).
+
+use super::{EstimationLaw, Gain, LawKind, LawSetup, TimeStep, implicit_step, thrust_part};
+use crate::Parameters;
+use crate::bounds::Bounds;
+use crate::error::ConfigError;
+use crate::information::{Forgetting, Information, rotational_offset, rotational_part};
+use crate::regressor::Regression;
+
+/// Gains of the paper's adaptive law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveConfig {
+    /// Forgetting rate ℓ of P and Q [1/s], ≥ 0. Default 1.0 (the paper's ℓ).
+    pub forgetting_per_s: f64,
+    /// Learning gain Γ (scalar or diagonal) [1/(unit of P · s)], > 0. Default `Scalar(10.0)` (the paper's Γ).
+    pub gain: Gain,
+}
+
+impl Default for AdaptiveConfig {
+    fn default() -> Self {
+        AdaptiveConfig { forgetting_per_s: 1.0, gain: Gain::Scalar(10.0) }
+    }
+}
+
+/// The paper's adaptive law; see the [module documentation](self).
+#[derive(Clone, Debug)]
+pub struct AdaptiveLaw {
+    info: Information,
+    forgetting: Forgetting,
+    gamma_inv: Parameters,
+    z: Parameters,
+    bounds: Bounds,
+}
+
+impl AdaptiveLaw {
+    /// Validates `config` (errors name `law.adaptive.*`) and starts from `setup`.
+    pub fn new(config: &AdaptiveConfig, setup: &LawSetup) -> Result<Self, ConfigError> {
+        let forgetting = Forgetting::new(config.forgetting_per_s, "law.adaptive.forgetting_per_s")?;
+        let gamma = config.gain.diagonal("law.adaptive.gain")?;
+        Ok(AdaptiveLaw {
+            info: Information::default(),
+            forgetting,
+            gamma_inv: gamma.map(|g| 1.0 / g),
+            z: setup.initial_estimate,
+            bounds: setup.bounds,
+        })
+    }
+}
+
+impl EstimationLaw for AdaptiveLaw {
+    fn kind(&self) -> LawKind {
+        LawKind::Adaptive
+    }
+
+    fn update(&mut self, regression: &Regression, dt: TimeStep) {
+        let (decay, weight) = self.forgetting.coefficients(dt);
+        self.info.accumulate(regression, decay, weight); // eq. (7)
+        let s = dt.seconds();
+        let t = &self.info.thrust;
+        self.z[0] = implicit_step(&thrust_part(&self.z), &thrust_part(&self.gamma_inv), &t.p, &t.q, s)[0];
+        for (j, b) in self.info.rotational.iter().enumerate() {
+            let zj = implicit_step(&rotational_part(&self.z, j), &rotational_part(&self.gamma_inv, j), &b.p, &b.q, s);
+            self.z.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj); // eq. (12)
+        }
+        self.bounds.project(&mut self.z);
+    }
+
+    fn estimate(&self) -> Parameters {
+        self.z
+    }
+
+    fn information(&self) -> Option<&Information> {
+        Some(&self.info)
+    }
+}

@@ -1,0 +1,126 @@
+//! Dynamic regressor extension and mixing (DREM, Aranovskiy, Bobtsov, Ortega et al.), per block.
+//!
+//! Extension: the P, Q of eq. (7) satisfy Q = P Z (eq. 10) on exact data. Mixing: multiplying by the adjugate,
+//! adj(P) P = det(P)·I, turns the block into independent scalar regressions, one per parameter:
+//!
+//! ```text
+//! 𝒴 = adj(P_b) Q_b = Δ Z_b,     Δ = det P_b
+//! Ẑ_i' = γ_i Δ (𝒴_i − Δ Ẑ_i)
+//! ```
+//!
+//! Normalisation: Δ scales as (size of P)^N, which differs between blocks by orders of magnitude. Both sides are
+//! divided by n = (tr P_b / N)^N + ν (ν a small floor), which keeps the identity and bounds the mixed regressor
+//! φ = Δ/n ∈ [0, 1] (det ≤ (tr/N)^N for P ⪰ 0): φ measures the conditioning of the block, 1 for P ∝ I, 0 when one
+//! direction is unexcited. The update is
+//!
+//! ```text
+//! Ẑ_i' = γ_i φ (𝒴_i/n − φ Ẑ_i)
+//! ```
+//!
+//! integrated implicitly: Ẑ_i,n = (Ẑ_i,n−1 + dt γ_i φ 𝒴_i/n)/(1 + dt γ_i φ²). On exact data 𝒴_i/n = φ Z_i, so
+//! Z̃_i,n = Z̃_i,n−1/(1 + dt γ_i φ²): every parameter error is monotone non-increasing, with no overshoot and no
+//! coupling between parameters — DREM's defining property.
+
+use super::{EstimationLaw, Gain, LawKind, LawSetup, TimeStep, thrust_part};
+use crate::Parameters;
+use crate::bounds::Bounds;
+use crate::error::ConfigError;
+use crate::information::{BlockInformation, Forgetting, Information, rotational_offset, rotational_part};
+use crate::linalg::SmallSym;
+use crate::regressor::Regression;
+use nalgebra::{SMatrix, SVector};
+
+/// Gains of the DREM law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DremConfig {
+    /// Forgetting rate ℓ of P and Q [1/s], ≥ 0. Default 1.0.
+    pub forgetting_per_s: f64,
+    /// Per-parameter gain γ_i [1/s] (the rate at a perfectly conditioned block, φ = 1), > 0.
+    /// Default `Scalar(100.0)`.
+    pub gain: Gain,
+    /// Floor ν of the normaliser n = (tr P/N)^N + ν [unit of P^N], > 0. Default 1e-12.
+    pub normalisation_floor: f64,
+}
+
+impl Default for DremConfig {
+    fn default() -> Self {
+        DremConfig { forgetting_per_s: 1.0, gain: Gain::Scalar(100.0), normalisation_floor: 1e-12 }
+    }
+}
+
+/// The DREM law; see the [module documentation](self).
+#[derive(Clone, Debug)]
+pub struct DremLaw {
+    info: Information,
+    forgetting: Forgetting,
+    gamma: Parameters,
+    floor: f64,
+    z: Parameters,
+    bounds: Bounds,
+}
+
+fn block_step<const N: usize>(
+    z: &SVector<f64, N>,
+    gamma: &SVector<f64, N>,
+    b: &BlockInformation<N>,
+    floor: f64,
+    dt_s: f64,
+) -> SVector<f64, N>
+where
+    SMatrix<f64, N, N>: SmallSym<N>,
+{
+    let n = (b.p.trace() / N as f64).powi(N as i32) + floor;
+    let phi = b.p.det() / n;
+    let mixed = b.p.adjugate() * b.q / n;
+    let out = SVector::<f64, N>::from_fn(|i, _| {
+        let g = dt_s * gamma[i] * phi;
+        (z[i] + g * mixed[i]) / (1.0 + g * phi)
+    });
+    if out.iter().all(|v| v.is_finite()) { out } else { *z }
+}
+
+impl DremLaw {
+    /// Validates `config` (errors name `law.drem.*`) and starts from `setup`.
+    pub fn new(config: &DremConfig, setup: &LawSetup) -> Result<Self, ConfigError> {
+        let forgetting = Forgetting::new(config.forgetting_per_s, "law.drem.forgetting_per_s")?;
+        let gamma = config.gain.diagonal("law.drem.gain")?;
+        let floor = config.normalisation_floor;
+        if !(floor.is_finite() && floor > 0.0) {
+            return Err(ConfigError::out_of_range("law.drem.normalisation_floor", "finite and > 0", floor));
+        }
+        Ok(DremLaw {
+            info: Information::default(),
+            forgetting,
+            gamma,
+            floor,
+            z: setup.initial_estimate,
+            bounds: setup.bounds,
+        })
+    }
+}
+
+impl EstimationLaw for DremLaw {
+    fn kind(&self) -> LawKind {
+        LawKind::Drem
+    }
+
+    fn update(&mut self, regression: &Regression, dt: TimeStep) {
+        let (decay, weight) = self.forgetting.coefficients(dt);
+        self.info.accumulate(regression, decay, weight);
+        let s = dt.seconds();
+        self.z[0] = block_step(&thrust_part(&self.z), &thrust_part(&self.gamma), &self.info.thrust, self.floor, s)[0];
+        for (j, b) in self.info.rotational.iter().enumerate() {
+            let zj = block_step(&rotational_part(&self.z, j), &rotational_part(&self.gamma, j), b, self.floor, s);
+            self.z.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj);
+        }
+        self.bounds.project(&mut self.z);
+    }
+
+    fn estimate(&self) -> Parameters {
+        self.z
+    }
+
+    fn information(&self) -> Option<&Information> {
+        Some(&self.info)
+    }
+}

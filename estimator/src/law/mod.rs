@@ -1,0 +1,385 @@
+//! Estimation laws behind one trait, [`EstimationLaw`].
+//!
+//! | kind | law | update per block (P, Q of eq. 7 where used) |
+//! |---|---|---|
+//! | `adaptive` | the paper, eq. (7), (9), (12) | Ẑ' = −Γ W, W = P Ẑ − Q; implicit step |
+//! | `finite_time` | Na et al. | Ẑ' = −Γ W/(‖W‖ + ε) |
+//! | `rls` | recursive least squares | forgetting factor λ, bounded covariance |
+//! | `gradient` | normalised gradient | Ẑ' = Γ Yᵀ(X − YẐ)/(1 + ν‖Y‖²) |
+//! | `drem` | dynamic regressor extension and mixing | Ẑ_i' = γ_i φ (𝒴_i − φ Ẑ_i), φ = det P/n |
+//! | `batch_ls` | least squares over the whole record | solve (ΣYᵀY) Ẑ = ΣYᵀX |
+//!
+//! Every law works on the four blocks of [`BlockId`](crate::BlockId) as independent 1×1/2×2 subproblems with
+//! fixed-size types: no allocation per update. Each law is fed only regressions built from measurements; none
+//! ever sees the true parameters. Bounds ([`Bounds`]) are applied by projection after every update.
+
+mod adaptive;
+mod batch_ls;
+mod drem;
+mod finite_time;
+mod gradient;
+mod rls;
+
+pub use adaptive::{AdaptiveConfig, AdaptiveLaw};
+pub use batch_ls::{BatchLsConfig, BatchLsLaw, batch_least_squares};
+pub use drem::{DremConfig, DremLaw};
+pub use finite_time::{FiniteTimeConfig, FiniteTimeLaw};
+pub use gradient::{GradientConfig, GradientLaw};
+pub use rls::{RlsConfig, RlsLaw};
+
+use crate::bounds::{Bounds, ParameterBounds};
+use crate::error::{ConfigError, SampleError};
+use crate::information::Information;
+use crate::regressor::Regression;
+use crate::{PARAMETER_COUNT, Parameters};
+use nalgebra::SMatrix;
+use std::fmt;
+use std::str::FromStr;
+
+/// A validated time step dt [s]: finite and > 0.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct TimeStep(f64);
+
+impl TimeStep {
+    /// Validates `dt_s` [s] (finite, > 0).
+    pub fn new(dt_s: f64) -> Result<Self, SampleError> {
+        if dt_s.is_finite() && dt_s > 0.0 { Ok(TimeStep(dt_s)) } else { Err(SampleError::InvalidTimeStep { dt_s }) }
+    }
+
+    /// The step [s].
+    pub fn seconds(self) -> f64 {
+        self.0
+    }
+}
+
+/// The six laws, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LawKind {
+    /// The paper's adaptive law (eq. 7, 9, 12): `"adaptive"`.
+    Adaptive,
+    /// Finite-time law of Na et al.: `"finite_time"`.
+    FiniteTime,
+    /// Recursive least squares with forgetting: `"rls"`.
+    Rls,
+    /// Normalised gradient: `"gradient"`.
+    Gradient,
+    /// Dynamic regressor extension and mixing: `"drem"`.
+    Drem,
+    /// Batch least squares (the accuracy oracle): `"batch_ls"`.
+    BatchLs,
+}
+
+impl LawKind {
+    /// Every kind, in documentation order.
+    pub const ALL: [LawKind; 6] =
+        [LawKind::Adaptive, LawKind::FiniteTime, LawKind::Rls, LawKind::Gradient, LawKind::Drem, LawKind::BatchLs];
+
+    /// Stable name: `"adaptive"`, `"finite_time"`, `"rls"`, `"gradient"`, `"drem"`, `"batch_ls"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LawKind::Adaptive => "adaptive",
+            LawKind::FiniteTime => "finite_time",
+            LawKind::Rls => "rls",
+            LawKind::Gradient => "gradient",
+            LawKind::Drem => "drem",
+            LawKind::BatchLs => "batch_ls",
+        }
+    }
+}
+
+impl fmt::Display for LawKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A law name that is not one of [`LawKind::ALL`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownLawKind(pub String);
+
+impl fmt::Display for UnknownLawKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown estimation law {:?}; expected one of", self.0)?;
+        for (i, k) in LawKind::ALL.iter().enumerate() {
+            write!(f, "{} {:?}", if i == 0 { "" } else { "," }, k.name())?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for UnknownLawKind {}
+
+impl FromStr for LawKind {
+    type Err = UnknownLawKind;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        LawKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| UnknownLawKind(s.to_owned()))
+    }
+}
+
+/// A positive gain Γ: one value for every parameter, or a diagonal of seven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Gain {
+    /// Γ = γ·I, γ > 0.
+    Scalar(f64),
+    /// Γ = diag(γ_1 … γ_7), every γ_i > 0.
+    Diagonal([f64; PARAMETER_COUNT]),
+}
+
+impl Gain {
+    /// The diagonal of Γ, validated (finite, > 0); `field` names the configuration field in errors.
+    pub fn diagonal(&self, field: &str) -> Result<Parameters, ConfigError> {
+        let d = match self {
+            Gain::Scalar(g) => {
+                if !(g.is_finite() && *g > 0.0) {
+                    return Err(ConfigError::out_of_range(field, "finite and > 0", *g));
+                }
+                Parameters::repeat(*g)
+            }
+            Gain::Diagonal(g) => {
+                for (i, v) in g.iter().enumerate() {
+                    if !(v.is_finite() && *v > 0.0) {
+                        return Err(ConfigError::out_of_range(format!("{field}[{i}]"), "finite and > 0", *v));
+                    }
+                }
+                Parameters::from_column_slice(g)
+            }
+        };
+        Ok(d)
+    }
+}
+
+/// Where a law starts and the box it stays in.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawSetup {
+    /// Initial estimate Ẑ(0). Default zero.
+    pub initial_estimate: Parameters,
+    /// Bounds the estimate is projected onto. Default unbounded.
+    pub bounds: Bounds,
+}
+
+impl LawSetup {
+    /// Validates the bounds and that `initial_estimate` lies inside them.
+    pub fn new(
+        initial_estimate: &[f64; PARAMETER_COUNT],
+        bounds: &[ParameterBounds; PARAMETER_COUNT],
+    ) -> Result<Self, ConfigError> {
+        let bounds = Bounds::new(bounds)?;
+        let initial_estimate = Parameters::from_column_slice(initial_estimate);
+        bounds.check(&initial_estimate)?;
+        Ok(LawSetup { initial_estimate, bounds })
+    }
+}
+
+/// An estimation law: fed one regression per step, keeps an estimate of Z.
+pub trait EstimationLaw {
+    /// Which law this is.
+    fn kind(&self) -> LawKind;
+
+    /// One step: the regression X = Y·Z of the newest sample, a time `dt` after the previous one.
+    fn update(&mut self, regression: &Regression, dt: TimeStep);
+
+    /// The current estimate Ẑ.
+    fn estimate(&self) -> Parameters;
+
+    /// The parameter covariance, for the laws that keep one (`rls`); block-diagonal 7×7.
+    fn covariance(&self) -> Option<SMatrix<f64, PARAMETER_COUNT, PARAMETER_COUNT>> {
+        None
+    }
+
+    /// The law's own P and Q (eq. 7), for the laws that keep them (`adaptive`, `finite_time`, `drem`, and
+    /// `batch_ls` with ℓ = 0 and unit weights).
+    fn information(&self) -> Option<&Information> {
+        None
+    }
+
+    /// W = P Ẑ − Q (eq. 9) from the law's own P and Q, for the laws that keep them.
+    fn w(&self) -> Option<Parameters> {
+        self.information().map(|i| i.w(&self.estimate()))
+    }
+}
+
+/// Configuration of one law, with its gains. Default: the paper's adaptive law with its gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LawConfig {
+    /// `adaptive`.
+    Adaptive(AdaptiveConfig),
+    /// `finite_time`.
+    FiniteTime(FiniteTimeConfig),
+    /// `rls`.
+    Rls(RlsConfig),
+    /// `gradient`.
+    Gradient(GradientConfig),
+    /// `drem`.
+    Drem(DremConfig),
+    /// `batch_ls`.
+    BatchLs(BatchLsConfig),
+}
+
+impl Default for LawConfig {
+    fn default() -> Self {
+        LawConfig::Adaptive(AdaptiveConfig::default())
+    }
+}
+
+impl LawConfig {
+    /// Which law this configures.
+    pub fn kind(&self) -> LawKind {
+        match self {
+            LawConfig::Adaptive(_) => LawKind::Adaptive,
+            LawConfig::FiniteTime(_) => LawKind::FiniteTime,
+            LawConfig::Rls(_) => LawKind::Rls,
+            LawConfig::Gradient(_) => LawKind::Gradient,
+            LawConfig::Drem(_) => LawKind::Drem,
+            LawConfig::BatchLs(_) => LawKind::BatchLs,
+        }
+    }
+
+    /// The default configuration of `kind`.
+    pub fn default_for(kind: LawKind) -> Self {
+        match kind {
+            LawKind::Adaptive => LawConfig::Adaptive(AdaptiveConfig::default()),
+            LawKind::FiniteTime => LawConfig::FiniteTime(FiniteTimeConfig::default()),
+            LawKind::Rls => LawConfig::Rls(RlsConfig::default()),
+            LawKind::Gradient => LawConfig::Gradient(GradientConfig::default()),
+            LawKind::Drem => LawConfig::Drem(DremConfig::default()),
+            LawKind::BatchLs => LawConfig::BatchLs(BatchLsConfig::default()),
+        }
+    }
+}
+
+/// Any of the six laws (static dispatch).
+#[derive(Clone, Debug)]
+pub enum Law {
+    /// `adaptive`.
+    Adaptive(AdaptiveLaw),
+    /// `finite_time`.
+    FiniteTime(FiniteTimeLaw),
+    /// `rls`.
+    Rls(RlsLaw),
+    /// `gradient`.
+    Gradient(GradientLaw),
+    /// `drem`.
+    Drem(DremLaw),
+    /// `batch_ls`.
+    BatchLs(BatchLsLaw),
+}
+
+impl Law {
+    /// Validates `config` and builds the law starting from `setup`.
+    pub fn new(config: &LawConfig, setup: &LawSetup) -> Result<Self, ConfigError> {
+        Ok(match config {
+            LawConfig::Adaptive(c) => Law::Adaptive(AdaptiveLaw::new(c, setup)?),
+            LawConfig::FiniteTime(c) => Law::FiniteTime(FiniteTimeLaw::new(c, setup)?),
+            LawConfig::Rls(c) => Law::Rls(RlsLaw::new(c, setup)?),
+            LawConfig::Gradient(c) => Law::Gradient(GradientLaw::new(c, setup)?),
+            LawConfig::Drem(c) => Law::Drem(DremLaw::new(c, setup)?),
+            LawConfig::BatchLs(c) => Law::BatchLs(BatchLsLaw::new(c, setup)?),
+        })
+    }
+
+    fn inner(&self) -> &dyn EstimationLaw {
+        match self {
+            Law::Adaptive(l) => l,
+            Law::FiniteTime(l) => l,
+            Law::Rls(l) => l,
+            Law::Gradient(l) => l,
+            Law::Drem(l) => l,
+            Law::BatchLs(l) => l,
+        }
+    }
+}
+
+impl EstimationLaw for Law {
+    fn kind(&self) -> LawKind {
+        self.inner().kind()
+    }
+
+    fn update(&mut self, regression: &Regression, dt: TimeStep) {
+        match self {
+            Law::Adaptive(l) => l.update(regression, dt),
+            Law::FiniteTime(l) => l.update(regression, dt),
+            Law::Rls(l) => l.update(regression, dt),
+            Law::Gradient(l) => l.update(regression, dt),
+            Law::Drem(l) => l.update(regression, dt),
+            Law::BatchLs(l) => l.update(regression, dt),
+        }
+    }
+
+    fn estimate(&self) -> Parameters {
+        self.inner().estimate()
+    }
+
+    fn covariance(&self) -> Option<SMatrix<f64, PARAMETER_COUNT, PARAMETER_COUNT>> {
+        self.inner().covariance()
+    }
+
+    fn information(&self) -> Option<&Information> {
+        self.inner().information()
+    }
+}
+
+/// Block {a1} of `z`.
+pub(crate) fn thrust_part(z: &Parameters) -> nalgebra::SVector<f64, 1> {
+    nalgebra::SVector::<f64, 1>::new(z[0])
+}
+
+/// The implicit (backward-Euler) step of Ẑ' = −Γ_b (P Ẑ − Q) over `s` seconds for one block:
+/// (Γ⁻¹ + s P) Ẑ_n = Γ⁻¹ Ẑ_n−1 + s Q, i.e. (I + s Γ P) Ẑ_n = Ẑ_n−1 + s Γ Q. The matrix is symmetric positive
+/// definite for any Γ > 0, s ≥ 0 and P ⪰ 0, so the step is stable for any gain. Keeps `z` if the solve fails
+/// (non-finite data).
+pub(crate) fn implicit_step<const N: usize>(
+    z: &nalgebra::SVector<f64, N>,
+    gamma_inv: &nalgebra::SVector<f64, N>,
+    p: &SMatrix<f64, N, N>,
+    q: &nalgebra::SVector<f64, N>,
+    s: f64,
+) -> nalgebra::SVector<f64, N>
+where
+    SMatrix<f64, N, N>: crate::linalg::SmallSym<N>,
+{
+    use crate::linalg::SmallSym;
+    let m = SMatrix::<f64, N, N>::from_diagonal(gamma_inv) + p * s;
+    let rhs = gamma_inv.component_mul(z) + q * s;
+    m.solve_spd(&rhs).unwrap_or(*z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn law_kind_names_round_trip() {
+        for k in LawKind::ALL {
+            assert_eq!(k.name().parse::<LawKind>(), Ok(k));
+            assert_eq!(k.to_string(), k.name());
+            assert_eq!(LawConfig::default_for(k).kind(), k);
+        }
+        let err = "kalman".parse::<LawKind>().unwrap_err();
+        assert!(err.to_string().contains("\"batch_ls\""), "{err}");
+    }
+
+    #[test]
+    fn gains_are_validated_per_entry() {
+        assert!(Gain::Scalar(0.0).diagonal("law.adaptive.gain").is_err());
+        let mut d = [1.0; PARAMETER_COUNT];
+        d[3] = -2.0;
+        assert_eq!(
+            Gain::Diagonal(d).diagonal("law.adaptive.gain").unwrap_err().to_string(),
+            "law.adaptive.gain[3] must be finite and > 0, got -2"
+        );
+    }
+
+    #[test]
+    fn every_default_law_builds_and_stays_put_without_data() {
+        for k in LawKind::ALL {
+            let mut law = Law::new(&LawConfig::default_for(k), &LawSetup::default()).unwrap();
+            let dt = TimeStep::new(0.001).unwrap();
+            for _ in 0..10 {
+                law.update(&Regression::default(), dt);
+            }
+            assert_eq!(law.estimate(), Parameters::zeros(), "{k}");
+            assert_eq!(law.kind(), k);
+        }
+    }
+}

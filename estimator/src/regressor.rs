@@ -1,0 +1,493 @@
+//! Regressors: from one measurement [`Sample`] to the filtered linear regression X = Y·Z (paper eq. 4–6).
+//!
+//! # Rows
+//!
+//! Body-rate form ([`RegressorForm::BodyRates`], default; exact at any attitude):
+//!
+//! ```text
+//! row           target X (filtered)           regressor Y (filtered)       columns
+//! 0..2 (x,y,z)  v̇_i + g δ_iz   [m/s²]         (R e3)_i U1   [N]            a1
+//! 3 roll        ṗ              [rad/s²]       U2 [N],   q r [rad²/s²]      a2, a3
+//! 4 pitch       q̇              [rad/s²]       U3 [N],   p r [rad²/s²]      a4, a5
+//! 5 yaw         ṙ              [rad/s²]       U4 [N·m], p q [rad²/s²]      a6, a7
+//! ```
+//!
+//! Every signal passes the same filter 1/(k s + 1): the velocity and the rates enter the target through the
+//! filtered derivative ((x − x_f)/k for backward Euler), each regressor entry — the products q·r, p·r, p·q
+//! formed from the measured rates *before* filtering — through the filter itself. Gravity is handled as a known
+//! input: g passes the same filter and X_z = (v_z − v_zf)/k + g_f, so the identity is exact from the first
+//! regression on, including the filter start-up.
+//!
+//! Euler-rate form ([`RegressorForm::EulerRates`], the paper's eq. (2), for comparison): the rotational rows use
+//! the ZYX Euler-angle rates φ̇, θ̇, ψ̇ and their products, with the same parameter assignment as Euler's
+//! equations (roll row φ̈ = a2 U2 + a3 θ̇ψ̇, pitch row θ̈ = a4 U3 + a5 φ̇ψ̇, yaw row ψ̈ = a6 U4 + a7 φ̇θ̇). The
+//! kinematic terms this drops are of the order of the gyroscopic terms themselves, so it is biased away from
+//! hover — that is why it exists.
+//!
+//! Translational rows: all three world axes ([`TranslationalRows::AllAxes`], default; z carries most of the
+//! excitation at hover) or the paper's x row only ([`TranslationalRows::XOnly`]). Or, with
+//! [`TranslationalSource::Accelerometer`], the single unfiltered row f_z = a1·U1 from the body-z specific force
+//! (the accelerometer reads R^T(v̇ + g e3) = a1 U1 e3; its x and y rows are 0 = a1·0 and carry nothing).
+
+use crate::error::{ConfigError, SampleError, StructureError};
+use crate::filter::{
+    DiscreteFilter, FilterCoefficients, FilterConfig, FilterInitialisation, FilteredDerivative, LowPass,
+};
+use crate::law::TimeStep;
+use crate::{PARAMETER_COUNT, Parameters};
+use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
+
+/// Which rotational rows are built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum RegressorForm {
+    /// Euler's equations in body rates p, q, r: exact at any attitude. Default.
+    #[default]
+    BodyRates,
+    /// The paper's form in ZYX Euler-angle rates: exact only at hover (kept to show the bias).
+    EulerRates,
+}
+
+/// Where the translational (a1) rows come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TranslationalSource {
+    /// Filtered derivative of the world velocity (mocap). Default.
+    #[default]
+    Velocity,
+    /// The accelerometer's body-z specific force, f_z = a1·U1, unfiltered. Needs
+    /// [`Sample::specific_force_body_m_s2`].
+    Accelerometer,
+}
+
+/// Which translational rows the velocity source uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TranslationalRows {
+    /// World x, y and z. Default.
+    #[default]
+    AllAxes,
+    /// World x only, as in the paper.
+    XOnly,
+}
+
+/// Configuration of the regressor builder.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RegressorConfig {
+    /// Rotational rows. Default [`RegressorForm::BodyRates`].
+    pub form: RegressorForm,
+    /// Translational source. Default [`TranslationalSource::Velocity`].
+    pub translational_source: TranslationalSource,
+    /// Translational rows of the velocity source. Default [`TranslationalRows::AllAxes`]; `XOnly` cannot be
+    /// combined with the accelerometer source.
+    pub translational_rows: TranslationalRows,
+}
+
+/// The four inputs of the paper, as the estimator knows them (commanded or applied).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// U1, collective thrust along body z [N].
+    pub u1_n: f64,
+    /// U2, roll differential thrust [N], acting through the arm l (torque l·U2 about body x).
+    pub u2_n: f64,
+    /// U3, pitch differential thrust [N], acting through the arm l (torque l·U3 about body y).
+    pub u3_n: f64,
+    /// U4, yaw torque about body z [N·m].
+    pub u4_n_m: f64,
+}
+
+/// One measurement sample: everything the estimator is fed at one instant. Never ground truth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Sample time [s]; strictly increasing from sample to sample.
+    pub time_s: f64,
+    /// Body rates (p, q, r) about body x, y, z (FLU) [rad/s], e.g. from the gyro.
+    pub body_rates_rad_s: Vector3<f64>,
+    /// Attitude, world (ENU) from body (FLU).
+    pub world_from_body: UnitQuaternion<f64>,
+    /// Velocity in the world frame [m/s] (ignored by the accelerometer source).
+    pub velocity_world_m_s: Vector3<f64>,
+    /// Specific force in the body frame [m/s²] (accelerometer; +g on z at rest); needed only by
+    /// [`TranslationalSource::Accelerometer`].
+    pub specific_force_body_m_s2: Option<Vector3<f64>>,
+    /// Inputs U1…U4.
+    pub inputs: Inputs,
+    /// Gravitational acceleration g [m/s²] (gravity is (0, 0, −g) in the world frame).
+    pub gravity_m_s2: f64,
+}
+
+/// One regression X = Y·Z in the block structure of P: six rows, each touching one block only.
+///
+/// Dense view ([`Regression::to_dense`]): rows 0–2 (translational) have their entry in column 0 (a1); row 3
+/// (roll) in columns 1–2, row 4 (pitch) in 3–4, row 5 (yaw) in 5–6. Unused rows are zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Regression {
+    /// Translational rows 0–2: regressor entries in column a1 [N].
+    pub thrust_regressor: Vector3<f64>,
+    /// Translational rows 0–2: targets [m/s²].
+    pub thrust_target: Vector3<f64>,
+    /// Rotational rows 3–5 (roll, pitch, yaw): the two regressor entries of each row ([N] or [N·m], then
+    /// [rad²/s²]).
+    pub rotational_regressor: [Vector2<f64>; 3],
+    /// Rotational rows 3–5: targets [rad/s²].
+    pub rotational_target: Vector3<f64>,
+}
+
+/// Sufficient statistics of one block for one regression: YᵀY and YᵀX restricted to the block.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct BlockStats<const N: usize> {
+    pub yty: SMatrix<f64, N, N>,
+    pub ytx: SVector<f64, N>,
+}
+
+impl Regression {
+    /// The dense 6×7 regressor Y and 6-vector target X.
+    pub fn to_dense(&self) -> (SMatrix<f64, 6, PARAMETER_COUNT>, SVector<f64, 6>) {
+        let mut y = SMatrix::<f64, 6, PARAMETER_COUNT>::zeros();
+        let mut x = SVector::<f64, 6>::zeros();
+        for i in 0..3 {
+            y[(i, 0)] = self.thrust_regressor[i];
+            x[i] = self.thrust_target[i];
+        }
+        for (j, row) in self.rotational_regressor.iter().enumerate() {
+            y[(3 + j, 1 + 2 * j)] = row[0];
+            y[(3 + j, 2 + 2 * j)] = row[1];
+            x[3 + j] = self.rotational_target[j];
+        }
+        (y, x)
+    }
+
+    /// Builds a regression from a dense (Y, X); errors if Y has a non-zero entry outside the block pattern.
+    pub fn from_dense(y: &SMatrix<f64, 6, PARAMETER_COUNT>, x: &SVector<f64, 6>) -> Result<Self, StructureError> {
+        let mut out = Regression::default();
+        for row in 0..6 {
+            for column in 0..PARAMETER_COUNT {
+                let allowed = if row < 3 { column == 0 } else { column == 2 * row - 5 || column == 2 * row - 4 };
+                let value = y[(row, column)];
+                if !allowed && value != 0.0 {
+                    return Err(StructureError { row, column, value });
+                }
+            }
+        }
+        for i in 0..3 {
+            out.thrust_regressor[i] = y[(i, 0)];
+            out.thrust_target[i] = x[i];
+            out.rotational_regressor[i] = Vector2::new(y[(3 + i, 1 + 2 * i)], y[(3 + i, 2 + 2 * i)]);
+            out.rotational_target[i] = x[3 + i];
+        }
+        Ok(out)
+    }
+
+    /// Residual X − Y·Z of every row.
+    pub fn residual(&self, z: &Parameters) -> SVector<f64, 6> {
+        let (y, x) = self.to_dense();
+        x - y * z
+    }
+
+    /// Translational rows as scalar regressions (y, x) of a1.
+    pub(crate) fn thrust_rows(&self) -> [(SVector<f64, 1>, f64); 3] {
+        [0, 1, 2].map(|i| (SVector::<f64, 1>::new(self.thrust_regressor[i]), self.thrust_target[i]))
+    }
+
+    /// YᵀY, YᵀX of the thrust block.
+    pub(crate) fn thrust_stats(&self) -> BlockStats<1> {
+        BlockStats {
+            yty: SMatrix::<f64, 1, 1>::new(self.thrust_regressor.norm_squared()),
+            ytx: SVector::<f64, 1>::new(self.thrust_regressor.dot(&self.thrust_target)),
+        }
+    }
+
+    /// YᵀY, YᵀX of rotational block `j` (0 roll, 1 pitch, 2 yaw).
+    pub(crate) fn rotational_stats(&self, j: usize) -> BlockStats<2> {
+        let y = self.rotational_regressor[j];
+        let x = self.rotational_target[j];
+        BlockStats { yty: y * y.transpose(), ytx: y * x }
+    }
+}
+
+/// Input channels of the regressor filter bank.
+const INPUT_CHANNELS: usize = 10;
+/// Layout of the input channels.
+const IN_THRUST: usize = 0; // (R e3)_x U1, (R e3)_y U1, (R e3)_z U1
+const IN_GRAVITY: usize = 3;
+const IN_ROTATIONAL: usize = 4; // U2, c2, U3, c3, U4, c4
+
+/// The unfiltered signals of one sample.
+struct Raw {
+    /// Signals whose filtered derivative is the target: velocity (3), rates or Euler rates (3).
+    differentiated: SVector<f64, 6>,
+    /// Regressor entries and gravity, in the [`INPUT_CHANNELS`] layout.
+    inputs: SVector<f64, INPUT_CHANNELS>,
+    /// Accelerometer row (f_z [m/s²], U1 [N]) when that source is used.
+    accelerometer: Option<(f64, f64)>,
+}
+
+fn finite3(v: &Vector3<f64>, field: &'static str) -> Result<(), SampleError> {
+    if v.iter().all(|c| c.is_finite()) { Ok(()) } else { Err(SampleError::NonFinite { field }) }
+}
+
+fn finite(v: f64, field: &'static str) -> Result<(), SampleError> {
+    if v.is_finite() { Ok(()) } else { Err(SampleError::NonFinite { field }) }
+}
+
+impl RegressorConfig {
+    /// Checks combinations of options.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.translational_source == TranslationalSource::Accelerometer
+            && self.translational_rows == TranslationalRows::XOnly
+        {
+            return Err(ConfigError::Incompatible {
+                field: "regressor.translational_rows",
+                reason: "x_only applies to the velocity source; the accelerometer source has the body-z row only",
+            });
+        }
+        Ok(())
+    }
+
+    fn raw(&self, s: &Sample) -> Result<Raw, SampleError> {
+        finite(s.time_s, "time_s")?;
+        finite3(&s.body_rates_rad_s, "body_rates_rad_s")?;
+        if !s.world_from_body.coords.iter().all(|c| c.is_finite()) {
+            return Err(SampleError::NonFinite { field: "world_from_body" });
+        }
+        let u = &s.inputs;
+        for (v, field) in [(u.u1_n, "inputs.u1_n"), (u.u2_n, "inputs.u2_n"), (u.u3_n, "inputs.u3_n")] {
+            finite(v, field)?;
+        }
+        finite(u.u4_n_m, "inputs.u4_n_m")?;
+        finite(s.gravity_m_s2, "gravity_m_s2")?;
+
+        let mut differentiated = SVector::<f64, 6>::zeros();
+        let mut inputs = SVector::<f64, INPUT_CHANNELS>::zeros();
+        let mut accelerometer = None;
+        match self.translational_source {
+            TranslationalSource::Velocity => {
+                finite3(&s.velocity_world_m_s, "velocity_world_m_s")?;
+                let thrust_world = s.world_from_body * Vector3::z() * u.u1_n;
+                differentiated.fixed_rows_mut::<3>(0).copy_from(&s.velocity_world_m_s);
+                inputs.fixed_rows_mut::<3>(IN_THRUST).copy_from(&thrust_world);
+                inputs[IN_GRAVITY] = s.gravity_m_s2;
+            }
+            TranslationalSource::Accelerometer => {
+                let f = s.specific_force_body_m_s2.ok_or(SampleError::MissingSpecificForce { time_s: s.time_s })?;
+                finite3(&f, "specific_force_body_m_s2")?;
+                accelerometer = Some((f.z, u.u1_n));
+            }
+        }
+
+        let (rates, products) = match self.form {
+            RegressorForm::BodyRates => {
+                let w = s.body_rates_rad_s;
+                (w, Vector3::new(w.y * w.z, w.x * w.z, w.x * w.y))
+            }
+            RegressorForm::EulerRates => {
+                let (roll, pitch, _yaw) = s.world_from_body.euler_angles();
+                let (sin_roll, cos_roll) = roll.sin_cos();
+                let cos_pitch = pitch.cos();
+                if cos_pitch.abs() < 1e-6 {
+                    return Err(SampleError::GimbalLock { time_s: s.time_s, pitch_rad: pitch });
+                }
+                let w = s.body_rates_rad_s;
+                // ZYX kinematics: Euler-angle rates from body rates.
+                let yaw_rate = (w.y * sin_roll + w.z * cos_roll) / cos_pitch;
+                let pitch_rate = w.y * cos_roll - w.z * sin_roll;
+                let roll_rate = w.x + yaw_rate * pitch.sin();
+                let e = Vector3::new(roll_rate, pitch_rate, yaw_rate);
+                (e, Vector3::new(e.y * e.z, e.x * e.z, e.x * e.y))
+            }
+        };
+        differentiated.fixed_rows_mut::<3>(3).copy_from(&rates);
+        let torques = [u.u2_n, u.u3_n, u.u4_n_m];
+        for j in 0..3 {
+            inputs[IN_ROTATIONAL + 2 * j] = torques[j];
+            inputs[IN_ROTATIONAL + 2 * j + 1] = products[j];
+        }
+        Ok(Raw { differentiated, inputs, accelerometer })
+    }
+}
+
+/// Turns samples into filtered regressions. Holds the filter states and the previous sample time.
+#[derive(Clone, Debug)]
+pub struct RegressorBuilder {
+    config: RegressorConfig,
+    filter: DiscreteFilter,
+    sample_period: TimeStep,
+    derivative: FilteredDerivative<6>,
+    inputs: LowPass<INPUT_CHANNELS>,
+    previous_time_s: Option<f64>,
+    cache: Option<(u64, FilterCoefficients)>,
+}
+
+impl RegressorBuilder {
+    /// Validates the configuration; `sample_period_s` [s] is the nominal sample period (used to validate the
+    /// filter and as dt of the first sample under [`FilterInitialisation::Zero`]).
+    pub fn new(config: &RegressorConfig, filter: &FilterConfig, sample_period_s: f64) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let filter = DiscreteFilter::new(filter, sample_period_s)?;
+        let sample_period = TimeStep::new(sample_period_s)
+            .map_err(|_| ConfigError::out_of_range("sample_period_s", "finite and > 0", sample_period_s))?;
+        Ok(RegressorBuilder {
+            config: *config,
+            filter,
+            sample_period,
+            derivative: FilteredDerivative::zero(),
+            inputs: LowPass::new(),
+            previous_time_s: None,
+            cache: None,
+        })
+    }
+
+    /// The validated filter.
+    pub fn filter(&self) -> &DiscreteFilter {
+        &self.filter
+    }
+
+    /// Forgets the filter states and the previous time: the next sample starts the filters afresh (as the
+    /// first sample did). Use it after a gap in the data (e.g. while the vehicle was on the ground).
+    pub fn restart(&mut self) {
+        self.derivative = FilteredDerivative::zero();
+        self.inputs = LowPass::new();
+        self.previous_time_s = None;
+    }
+
+    fn coefficients(&mut self, dt: TimeStep) -> Result<FilterCoefficients, SampleError> {
+        let key = dt.seconds().to_bits();
+        if let Some((k, c)) = self.cache
+            && k == key
+        {
+            return Ok(c);
+        }
+        let c = self.filter.coefficients(dt)?;
+        self.cache = Some((key, c));
+        Ok(c)
+    }
+
+    /// Feeds one sample. Returns the regression and the step dt it covers, or `None` for the sample that
+    /// primes the filters ([`FilterInitialisation::FirstSample`]). On error nothing changes.
+    pub fn push(&mut self, sample: &Sample) -> Result<Option<(Regression, TimeStep)>, SampleError> {
+        let raw = self.config.raw(sample)?;
+        let dt = match self.previous_time_s {
+            Some(previous_s) => {
+                if sample.time_s.partial_cmp(&previous_s) != Some(std::cmp::Ordering::Greater) {
+                    return Err(SampleError::TimeNotIncreasing { previous_s, current_s: sample.time_s });
+                }
+                TimeStep::new(sample.time_s - previous_s)?
+            }
+            None => match self.filter.initialisation() {
+                FilterInitialisation::FirstSample => {
+                    self.derivative = FilteredDerivative::primed(&self.filter, &raw.differentiated);
+                    self.inputs = LowPass::new();
+                    self.previous_time_s = Some(sample.time_s);
+                    return Ok(None);
+                }
+                FilterInitialisation::Zero => self.sample_period,
+            },
+        };
+        let c = self.coefficients(dt)?;
+        // Nothing fallible below: the state changes only now.
+        let target = self.derivative.step(&self.filter, &c, dt, &raw.differentiated);
+        let f = self.inputs.step(&c, &raw.inputs);
+        self.previous_time_s = Some(sample.time_s);
+
+        let mut r = Regression::default();
+        match raw.accelerometer {
+            Some((fz, u1)) => {
+                r.thrust_regressor.z = u1;
+                r.thrust_target.z = fz;
+            }
+            None => match self.config.translational_rows {
+                TranslationalRows::AllAxes => {
+                    r.thrust_regressor = f.fixed_rows::<3>(IN_THRUST).into_owned();
+                    r.thrust_target = target.fixed_rows::<3>(0).into_owned();
+                    r.thrust_target.z += f[IN_GRAVITY];
+                }
+                TranslationalRows::XOnly => {
+                    r.thrust_regressor.x = f[IN_THRUST];
+                    r.thrust_target.x = target[0];
+                }
+            },
+        }
+        for j in 0..3 {
+            r.rotational_regressor[j] = Vector2::new(f[IN_ROTATIONAL + 2 * j], f[IN_ROTATIONAL + 2 * j + 1]);
+            r.rotational_target[j] = target[3 + j];
+        }
+        Ok(Some((r, dt)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn sample(t: f64) -> Sample {
+        Sample {
+            time_s: t,
+            body_rates_rad_s: Vector3::new(0.1, -0.2, 0.3),
+            world_from_body: UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+            velocity_world_m_s: Vector3::new(0.0, 0.0, 0.0),
+            specific_force_body_m_s2: None,
+            inputs: Inputs { u1_n: 2.45, u2_n: 0.01, u3_n: -0.02, u4_n_m: 0.001 },
+            gravity_m_s2: 9.81,
+        }
+    }
+
+    #[test]
+    fn dense_round_trip() {
+        let r = Regression {
+            thrust_regressor: Vector3::new(1.0, 2.0, 3.0),
+            thrust_target: Vector3::new(4.0, 5.0, 6.0),
+            rotational_regressor: [Vector2::new(7.0, 8.0), Vector2::new(9.0, 10.0), Vector2::new(11.0, 12.0)],
+            rotational_target: Vector3::new(13.0, 14.0, 15.0),
+        };
+        let (y, x) = r.to_dense();
+        assert_eq!(Regression::from_dense(&y, &x).unwrap(), r);
+        let mut bad = y;
+        bad[(3, 3)] = 1.0;
+        let err = Regression::from_dense(&bad, &x).unwrap_err();
+        assert_eq!((err.row, err.column), (3, 3));
+        let z = Parameters::from_fn(|i, _| i as f64);
+        assert_relative_eq!(r.residual(&z), x - y * z);
+        let s = r.rotational_stats(1);
+        assert_relative_eq!(s.ytx, Vector2::new(9.0, 10.0) * 14.0);
+    }
+
+    #[test]
+    fn refuses_bad_samples_without_changing_state() {
+        let mut b = RegressorBuilder::new(&RegressorConfig::default(), &FilterConfig::default(), 0.001).unwrap();
+        assert!(b.push(&sample(0.0)).unwrap().is_none());
+        assert!(b.push(&sample(0.001)).unwrap().is_some());
+        let before = b.clone();
+        assert!(matches!(b.push(&sample(0.001)), Err(SampleError::TimeNotIncreasing { .. })));
+        let mut nan = sample(0.002);
+        nan.body_rates_rad_s.x = f64::NAN;
+        assert_eq!(b.push(&nan), Err(SampleError::NonFinite { field: "body_rates_rad_s" }));
+        assert_eq!(b.derivative, before.derivative);
+        assert_eq!(b.previous_time_s, before.previous_time_s);
+    }
+
+    #[test]
+    fn accelerometer_needs_specific_force_and_body_z_row() {
+        let cfg = RegressorConfig { translational_source: TranslationalSource::Accelerometer, ..Default::default() };
+        let mut b = RegressorBuilder::new(&cfg, &FilterConfig::default(), 0.001).unwrap();
+        assert!(matches!(b.push(&sample(0.0)), Err(SampleError::MissingSpecificForce { .. })));
+        let with_force = |t| Sample { specific_force_body_m_s2: Some(Vector3::new(0.0, 0.0, 9.8)), ..sample(t) };
+        assert!(b.push(&with_force(0.0)).unwrap().is_none());
+        let (r, _) = b.push(&with_force(0.001)).unwrap().unwrap();
+        assert_eq!(r.thrust_regressor, Vector3::new(0.0, 0.0, 2.45));
+        assert_eq!(r.thrust_target, Vector3::new(0.0, 0.0, 9.8));
+        let bad = RegressorConfig { translational_rows: TranslationalRows::XOnly, ..cfg };
+        assert!(matches!(bad.validate(), Err(ConfigError::Incompatible { .. })));
+    }
+
+    #[test]
+    fn euler_rates_match_body_rates_at_level_attitude() {
+        let mut s = sample(0.0);
+        s.world_from_body = UnitQuaternion::from_euler_angles(0.0, 0.0, 1.0);
+        let body = RegressorConfig::default().raw(&s).unwrap();
+        let euler = RegressorConfig { form: RegressorForm::EulerRates, ..Default::default() }.raw(&s).unwrap();
+        assert_relative_eq!(body.differentiated, euler.differentiated, epsilon = 1e-12);
+        s.world_from_body = UnitQuaternion::from_euler_angles(0.0, std::f64::consts::FRAC_PI_2, 0.0);
+        assert!(matches!(
+            RegressorConfig { form: RegressorForm::EulerRates, ..Default::default() }.raw(&s),
+            Err(SampleError::GimbalLock { .. })
+        ));
+    }
+}
