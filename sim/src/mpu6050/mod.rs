@@ -125,8 +125,9 @@ pub struct Mpu6050Terms {
     pub g_sensitivity: bool,
     /// White noise at the internal rate. Default `true`.
     pub white_noise: bool,
-    /// The DLPF (off: no filter and no filter delay; the internal and output rates still follow the registers).
-    /// Default `true`.
+    /// The DLPF and the accelerometer's 1 kHz sample-and-hold (off: no filter, no filter delay, and the
+    /// accelerometer is sampled at every gyro tick; the gyro internal and output rates still follow the
+    /// registers). Default `true`.
     pub dlpf: bool,
     /// 16-bit quantisation (off: SI outputs are not rounded to whole LSB; raw counts are still produced).
     /// Default `true`.
@@ -635,6 +636,7 @@ pub struct Mpu6050 {
     physics_rate_hz: f64,
     gyro_rate_hz: f64,
     accel_every: u64,
+    bias_every: u64,
     output_every: u64,
     sensor_from_body: UnitQuaternion<f64>,
     rotate: bool,
@@ -719,6 +721,8 @@ impl Mpu6050 {
         let gyro_fs_si = f64::from(config.gyro.full_scale_dps) * DEG;
         let accel_fs_si = f64::from(config.accel.full_scale_g) * STANDARD_GRAVITY_M_S2;
         let gyro_rate_hz = config.gyro_internal_rate_hz();
+        let bias_every = (gyro_rate_hz / INTERNAL_RATE_HZ).round().max(1.0) as u64;
+        let accel_rate_hz = if terms.dlpf { INTERNAL_RATE_HZ } else { gyro_rate_hz };
         let on = |flag: bool, v: f64| if flag { v } else { 0.0 };
         let gyro_design = DlpfDesign::for_config(DlpfSensor::Gyro, config.dlpf_cfg);
         let accel_design = DlpfDesign::for_config(DlpfSensor::Accel, config.dlpf_cfg);
@@ -727,8 +731,9 @@ impl Mpu6050 {
         Ok(Self {
             physics_rate_hz,
             gyro_rate_hz,
-            // Both rates are whole kHz multiples: 8 or 1 gyro ticks per accel tick.
-            accel_every: (gyro_rate_hz / INTERNAL_RATE_HZ).round().max(1.0) as u64,
+            // Both rates are whole kHz multiples: 8 or 1 gyro ticks per accel (and bias) tick.
+            accel_every: if terms.dlpf { bias_every } else { 1 },
+            bias_every,
             output_every: 1 + u64::from(config.smplrt_div),
             rotate: sensor_from_body != UnitQuaternion::identity(),
             sensor_from_body,
@@ -739,7 +744,7 @@ impl Mpu6050 {
             accel_path: ErrorPath::new(&accel_unit, accel_fs_si),
             g_sensitivity: on(terms.g_sensitivity, g.g_sensitivity_rad_s_per_m_s2),
             gyro_noise_sigma: on(terms.white_noise, g.noise_density_rad_s_sqrt_hz * (0.5 * gyro_rate_hz).sqrt()),
-            accel_noise_sigma: on(terms.white_noise, a.noise_density_m_s2_sqrt_hz * (0.5 * INTERNAL_RATE_HZ).sqrt()),
+            accel_noise_sigma: on(terms.white_noise, a.noise_density_m_s2_sqrt_hz * (0.5 * accel_rate_hz).sqrt()),
             gyro_bias: BiasProcess::new(
                 gyro_unit.turn_on_bias,
                 on(terms.bias_instability, g.bias_instability_rad_s),
@@ -876,7 +881,7 @@ impl Mpu6050 {
             let w = position - (k - 1.0);
             let lerp = |prev: Vector3<f64>, now: Vector3<f64>| if w >= 1.0 { now } else { prev * (1.0 - w) + now * w };
             let accel_tick = n.is_multiple_of(self.accel_every);
-            if accel_tick {
+            if n.is_multiple_of(self.bias_every) {
                 self.gyro_bias.advance();
                 self.accel_bias.advance();
             }
