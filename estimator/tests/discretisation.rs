@@ -7,8 +7,8 @@ mod common;
 use common::{History, RICH, RICH_INPUTS, continuous, discrete, max_relative_error, run, table1};
 use quadest_estimator::law::batch_least_squares;
 use quadest_estimator::{
-    AdaptiveConfig, BatchLsConfig, ConfigError, Estimator, EstimatorConfig, FilterConfig, FilterDiscretisation,
-    Gain, LawConfig, Parameters, SampleError,
+    AdaptiveConfig, BatchLsConfig, ConfigError, Estimator, EstimatorConfig, FilterConfig, FilterDiscretisation, Gain,
+    LawConfig, Parameters, SampleError,
 };
 
 fn config(discretisation: FilterDiscretisation, law: LawConfig) -> EstimatorConfig {
@@ -55,10 +55,17 @@ fn continuous_time_data_at_five_milliseconds() {
     }
     // Sampled 5× faster, the discretisation error shrinks accordingly.
     let fast = continuous(&truth, 0.001, 10000, 4, &RICH_INPUTS);
-    let cfg = EstimatorConfig { sample_period_s: 0.001, ..config(FilterDiscretisation::BackwardEuler, LawConfig::BatchLs(BatchLsConfig::default())) };
+    let cfg = EstimatorConfig {
+        sample_period_s: 0.001,
+        ..config(FilterDiscretisation::BackwardEuler, LawConfig::BatchLs(BatchLsConfig::default()))
+    };
     let e = run(&cfg, &fast, |_, _| {});
     let err_fast = max_relative_error(&e.estimate(), &truth);
-    let e = run(&config(FilterDiscretisation::BackwardEuler, LawConfig::BatchLs(BatchLsConfig::default())), &samples, |_, _| {});
+    let e = run(
+        &config(FilterDiscretisation::BackwardEuler, LawConfig::BatchLs(BatchLsConfig::default())),
+        &samples,
+        |_, _| {},
+    );
     let err_slow = max_relative_error(&e.estimate(), &truth);
     eprintln!("1 ms: {err_fast:.5}, 5 ms: {err_slow:.5}");
     // First order in dt: 5× faster sampling, ≈ 5× smaller error.
@@ -84,7 +91,11 @@ fn explicit_euler_beyond_two_is_refused() {
     // Valid at the nominal 1 ms, but a 3 ms gap in the data is refused at run time, leaving the state unchanged.
     let cfg = EstimatorConfig {
         sample_period_s: 0.001,
-        filter: FilterConfig { time_constant_s: 0.001, discretisation: FilterDiscretisation::ExplicitEuler, ..Default::default() },
+        filter: FilterConfig {
+            time_constant_s: 0.001,
+            discretisation: FilterDiscretisation::ExplicitEuler,
+            ..Default::default()
+        },
         ..EstimatorConfig::default()
     };
     let samples = discrete(&table1(), 0.001, 20, &RICH, History::Moving);
@@ -103,8 +114,9 @@ fn explicit_euler_beyond_two_is_refused() {
 fn offline_batch_matches_the_incremental_oracle() {
     let truth = table1();
     let samples = discrete(&truth, 0.005, 977, &RICH, History::Moving);
-    let mut e = Estimator::new(&config(FilterDiscretisation::BackwardEuler, LawConfig::BatchLs(BatchLsConfig::default())))
-        .expect("valid");
+    let mut e =
+        Estimator::new(&config(FilterDiscretisation::BackwardEuler, LawConfig::BatchLs(BatchLsConfig::default())))
+            .expect("valid");
     let mut regressions = Vec::new();
     for s in &samples {
         if e.update(s).expect("valid").updated {

@@ -16,8 +16,8 @@ use common::{History, RICH, Rng, discrete, run, table1};
 use nalgebra::{Matrix2, Vector2};
 use quadest_estimator::law::BatchLsLaw;
 use quadest_estimator::{
-    BatchLsConfig, BlockId, EstimationLaw, EstimatorConfig, ExcitationConfig, ExcitationMonitor, LawConfig,
-    LawSetup, Regression, Sample, TimeStep,
+    BatchLsConfig, BlockId, EstimationLaw, EstimatorConfig, ExcitationConfig, ExcitationMonitor, LawConfig, LawSetup,
+    Regression, Sample, TimeStep,
 };
 
 const DT: f64 = 0.001;
@@ -98,12 +98,20 @@ fn noise_on_the_inputs_biases_toward_zero_and_raises_lambda_min() {
     let z = Vector2::new(truth[1], truth[2]);
     let predicted = (s + n).try_inverse().expect("positive definite") * s * z;
     let measured = Vector2::new(noisy_e.estimate()[1], noisy_e.estimate()[2]);
-    eprintln!("roll: predicted {:?}, measured {:?}, truth {:?}", predicted.as_slice(), measured.as_slice(), z.as_slice());
+    eprintln!(
+        "roll: predicted {:?}, measured {:?}, truth {:?}",
+        predicted.as_slice(),
+        measured.as_slice(),
+        z.as_slice()
+    );
     assert!(measured[0] / z[0] < 0.95, "a2 not biased toward zero: {}", measured[0]);
     assert!(measured.norm() < z.norm());
     // Fluctuation of the 2×2 solution, by the same argument as above: < 1 % of |Z| here; allow 3 %.
     assert!((measured - predicted).norm() < 0.03 * z.norm(), "roll: {measured:?} vs {predicted:?}");
-    assert!(noisy_info.rotational[0].p.symmetric_eigenvalues().min() > clean_info.rotational[0].p.symmetric_eigenvalues().min());
+    assert!(
+        noisy_info.rotational[0].p.symmetric_eigenvalues().min()
+            > clean_info.rotational[0].p.symmetric_eigenvalues().min()
+    );
     assert!(noisy_lambda[BlockId::Roll.index()] > clean_lambda[BlockId::Roll.index()]);
     // The blocks without noise are untouched.
     for i in 3..7 {
@@ -139,11 +147,21 @@ fn noise_on_a_rate_product_biases_toward_zero_and_raises_lambda_min() {
     let z = Vector2::new(truth[3], truth[4]);
     let predicted = (s + n).try_inverse().expect("positive definite") * s * z;
     let measured = Vector2::new(noisy_law.estimate()[3], noisy_law.estimate()[4]);
-    eprintln!("pitch: predicted {:?}, measured {:?}, truth {:?}", predicted.as_slice(), measured.as_slice(), z.as_slice());
+    eprintln!(
+        "pitch: predicted {:?}, measured {:?}, truth {:?}",
+        predicted.as_slice(),
+        measured.as_slice(),
+        z.as_slice()
+    );
     assert!(measured[1] / z[1] < 0.9 && measured[1] / z[1] > 0.0, "a5 not biased toward zero: {}", measured[1]);
     assert!((measured - predicted).norm() < 0.03 * z.norm());
     let lambda = |m: &ExcitationMonitor| m.report().lambda_min[BlockId::Pitch.index()];
-    assert!(lambda(&noisy_monitor) > lambda(&clean_monitor), "{} vs {}", lambda(&noisy_monitor), lambda(&clean_monitor));
+    assert!(
+        lambda(&noisy_monitor) > lambda(&clean_monitor),
+        "{} vs {}",
+        lambda(&noisy_monitor),
+        lambda(&clean_monitor)
+    );
 }
 
 #[test]

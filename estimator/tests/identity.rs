@@ -71,11 +71,8 @@ fn check(config: &EstimatorConfig, truth: &Parameters, history: History, label: 
 
 #[test]
 fn w_at_truth_vanishes_for_every_consistent_configuration() {
-    let discretisations = [
-        FilterDiscretisation::BackwardEuler,
-        FilterDiscretisation::ZohConsistent,
-        FilterDiscretisation::ExplicitEuler,
-    ];
+    let discretisations =
+        [FilterDiscretisation::BackwardEuler, FilterDiscretisation::ZohConsistent, FilterDiscretisation::ExplicitEuler];
     let regressors = [
         RegressorConfig::default(),
         RegressorConfig { translational_rows: TranslationalRows::XOnly, ..Default::default() },

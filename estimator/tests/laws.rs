@@ -31,7 +31,12 @@ fn finite_time_without_boundary_layer_chatters_at_gamma_dt() {
     let dt = 0.001;
     let gamma = 10.0;
     let samples = discrete(&truth, dt, 10_000, &RICH, History::Moving);
-    let ft = FiniteTimeConfig { boundary_layer: 0.0, allow_chattering: true, gain: Gain::Scalar(gamma), ..Default::default() };
+    let ft = FiniteTimeConfig {
+        boundary_layer: 0.0,
+        allow_chattering: true,
+        gain: Gain::Scalar(gamma),
+        ..Default::default()
+    };
     let config = EstimatorConfig { law: LawConfig::FiniteTime(ft), ..Default::default() };
     let h = gamma * dt; // every step has length Γ·dt
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -95,7 +100,14 @@ fn drem_errors_are_monotone_non_increasing() {
                 for i in 0..7 {
                     // Round-off allowance: a few ε of the quantities in the mixed regression.
                     let tol = 1e-12 * (1.0 + truth[i].abs());
-                    assert!(err[i].abs() <= prev[i].abs() + tol, "a{} error grew {} → {} at {}", i + 1, prev[i], err[i], d.time_s);
+                    assert!(
+                        err[i].abs() <= prev[i].abs() + tol,
+                        "a{} error grew {} → {} at {}",
+                        i + 1,
+                        prev[i],
+                        err[i],
+                        d.time_s
+                    );
                     // No overshoot: the error keeps its sign (scalar, implicit contraction), up to round-off.
                     assert!(err[i] * (initial[i] - truth[i]).signum() >= -tol, "a{} overshot: {}", i + 1, err[i]);
                 }
@@ -120,17 +132,14 @@ fn rls_without_forgetting_equals_batch_least_squares() {
         s.inputs.u3_n += 0.02 * (1.33 * t).sin();
         s.inputs.u4_n_m += 0.005 * (0.29 * t).sin();
     }
-    let exact = RlsConfig {
-        forgetting_factor: 1.0,
-        max_covariance: None,
-        exact_initialisation: true,
-        ..RlsConfig::default()
-    };
+    let exact =
+        RlsConfig { forgetting_factor: 1.0, max_covariance: None, exact_initialisation: true, ..RlsConfig::default() };
     let large_prior =
         RlsConfig { forgetting_factor: 1.0, max_covariance: None, initial_covariance: 1e8, ..RlsConfig::default() };
     let batch = EstimatorConfig { law: LawConfig::BatchLs(BatchLsConfig::default()), ..Default::default() };
     let mut batch_e = Estimator::new(&batch).expect("valid");
-    let mut rls_e = Estimator::new(&EstimatorConfig { law: LawConfig::Rls(exact), ..Default::default() }).expect("valid");
+    let mut rls_e =
+        Estimator::new(&EstimatorConfig { law: LawConfig::Rls(exact), ..Default::default() }).expect("valid");
     let mut prior_e =
         Estimator::new(&EstimatorConfig { law: LawConfig::Rls(large_prior), ..Default::default() }).expect("valid");
     let mut worst: f64 = 0.0;
@@ -189,7 +198,8 @@ fn bounds_hold_at_every_step_for_every_law() {
         }
     }
     // An initial estimate outside the bounds is refused, naming the parameter.
-    let config = EstimatorConfig { bounds, initial_estimate: [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], ..Default::default() };
+    let config =
+        EstimatorConfig { bounds, initial_estimate: [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], ..Default::default() };
     let err = Estimator::new(&config).expect_err("outside");
     assert!(matches!(err, ConfigError::InitialEstimateOutOfBounds { parameter: "a1", .. }), "{err}");
 }
