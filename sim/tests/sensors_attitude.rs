@@ -62,8 +62,8 @@ struct Errors {
 /// Runs the IMU from t = 0: `calibration_s` at rest (level calibration from those samples when > 0), then the
 /// hover; the filter starts with the hover. RMS errors over the hover after `settle_s`.
 fn fly(imu_cfg: &Mpu6050Config, seed: u64, calibration_s: f64, hover_s: f64, settle_s: f64, heading: bool) -> Errors {
-    let mut imu = Mpu6050::new(imu_cfg, PHYSICS_HZ, seed).unwrap();
-    let mut mocap = Mocap::new(&MocapConfig::default(), PHYSICS_HZ, seed).unwrap();
+    let mut imu = Mpu6050::new(imu_cfg, PHYSICS_HZ, seed).expect("valid IMU config");
+    let mut mocap = Mocap::new(&MocapConfig::default(), PHYSICS_HZ, seed).expect("valid mocap config");
     let mut at_rest = Vec::new();
     let mut filter: Option<AttitudeFilter> = None;
     let (mut tilt2, mut full2, mut n) = (0.0, 0.0, 0.0);
@@ -82,7 +82,7 @@ fn fly(imu_cfg: &Mpu6050Config, seed: u64, calibration_s: f64, hover_s: f64, set
             if let Some(cal) = level_calibration(&at_rest, &imu.sensor_from_body(), G) {
                 cfg = cfg.with_calibration(&cal);
             }
-            AttitudeFilter::new(&cfg, imu.sensor_from_body(), G).unwrap()
+            AttitudeFilter::new(&cfg, imu.sensor_from_body(), G).expect("valid filter config")
         });
         if heading && let Some(m) = frame {
             f.correct_heading(m.world_from_body.euler_angles().2, m.arrival_time_s);

@@ -54,7 +54,7 @@ fn truth(sensor: Sensor, t: f64, u: f64) -> RigidState {
 /// Runs the device with input `u(t)` for `duration_s`, returning `(time, reading)` of every sample.
 fn run(sensor: Sensor, dlpf_cfg: u8, duration_s: f64, u: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
     let (physics_hz, cfg) = setup(sensor, dlpf_cfg);
-    let mut imu = Mpu6050::new(&cfg, physics_hz, 0).unwrap();
+    let mut imu = Mpu6050::new(&cfg, physics_hz, 0).expect("valid IMU config");
     let steps = (duration_s * physics_hz).round() as u64;
     (1..=steps)
         .filter_map(|k| {
@@ -76,7 +76,7 @@ fn gain(sensor: Sensor, dlpf_cfg: u8, frequency_hz: f64) -> f64 {
         ata += row * row.transpose();
         atb += row * y;
     }
-    let x = ata.lu().solve(&atb).unwrap();
+    let x = ata.lu().solve(&atb).expect("well-posed sine fit");
     x.x.hypot(x.y)
 }
 

@@ -24,7 +24,7 @@ fn run(
     truth: impl Fn(f64) -> RigidState,
 ) -> Vec<(MocapSample, RigidState)> {
     let physics_hz = 1000.0;
-    let mut m = Mocap::new(cfg, physics_hz, seed).unwrap();
+    let mut m = Mocap::new(cfg, physics_hz, seed).expect("valid mocap config");
     let mut history = Vec::new();
     let mut out = Vec::new();
     for k in 1..=(seconds * physics_hz) as u64 {
@@ -32,7 +32,11 @@ fn run(
         history.push(s);
         if let Some(f) = m.step(&s) {
             // The true state at the capture instant.
-            let captured = *history.iter().rev().find(|h| h.time_s == f.measured_time_s).unwrap();
+            let captured = *history
+                .iter()
+                .rev()
+                .find(|h| h.time_s == f.measured_time_s)
+                .expect("capture instant is a physics step");
             out.push((f, captured));
         }
     }

@@ -8,7 +8,7 @@
 //!       ─► per-unit errors      y = M x + k₃ ⊙ (M x)³          (M = I + diag(scale) + cross-axis)
 //!       ─► gyro g-sensitivity   ω += G f_s
 //!       ─► interpolate linearly between physics steps to every internal tick (gyro 8 kHz with DLPF_CFG 0,
-//!          1 kHz otherwise; accel 1 kHz)
+//!          1 kHz otherwise; accel 1 kHz, its last value held between ticks when the gyro runs at 8 kHz)
 //!       ─► + bias (turn-on + Gauss–Markov "bias instability" + random walk, advanced at 1 kHz)
 //!       ─► + white noise drawn per internal tick, σ = N √(f_internal / 2)   (one-sided density N)
 //!       ─► DLPF (see [`dlpf`]) ─► SMPLRT_DIV decimation ─► 16-bit quantisation + saturation ─► [`ImuSample`]
