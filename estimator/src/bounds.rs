@@ -10,9 +10,9 @@ use crate::{PARAMETER_COUNT, PARAMETER_NAMES, Parameters};
 /// Bounds of one parameter, each side optional (`None` = unbounded on that side). Default: unbounded.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ParameterBounds {
-    /// Lower bound [unit of the parameter], finite when given. Default `None`.
+    /// Lower bound \[unit of the parameter\], finite when given. Default `None`.
     pub lower: Option<f64>,
-    /// Upper bound [unit of the parameter], finite when given. Default `None`.
+    /// Upper bound \[unit of the parameter\], finite when given. Default `None`.
     pub upper: Option<f64>,
 }
 

@@ -21,18 +21,18 @@ pub enum ConfigError {
     /// An exactly discretised (zero-order-hold) filter paired with the continuous-time target (x − x_f)/k: the
     /// pairing multiplies the estimate by `bias_factor` = (dt/k)/(1 − e^(−dt/k)).
     BiasedDiscretisation {
-        /// Filter time constant k [s].
+        /// Filter time constant k \[s\].
         time_constant_s: f64,
-        /// Nominal sample period dt [s].
+        /// Nominal sample period dt \[s\].
         sample_period_s: f64,
-        /// The factor the estimate would be multiplied by [1].
+        /// The factor the estimate would be multiplied by \[1\].
         bias_factor: f64,
     },
     /// Explicit (forward) Euler filter with dt/k ≥ 2: its pole 1 − dt/k lies on or outside the unit circle.
     UnstableExplicitEuler {
-        /// Filter time constant k [s].
+        /// Filter time constant k \[s\].
         time_constant_s: f64,
-        /// Nominal sample period dt [s].
+        /// Nominal sample period dt \[s\].
         sample_period_s: f64,
     },
     /// A parameter's lower bound exceeds its upper bound.
@@ -112,33 +112,33 @@ pub enum SampleError {
     },
     /// The sample's time is not after the previous sample's.
     TimeNotIncreasing {
-        /// Time of the previous sample [s].
+        /// Time of the previous sample \[s\].
         previous_s: f64,
-        /// Time of this sample [s].
+        /// Time of this sample \[s\].
         current_s: f64,
     },
     /// A time step that is not finite and positive.
     InvalidTimeStep {
-        /// The step given [s].
+        /// The step given \[s\].
         dt_s: f64,
     },
     /// The accelerometer translational source needs `specific_force_body_m_s2`, and the sample has none.
     MissingSpecificForce {
-        /// Time of the sample [s].
+        /// Time of the sample \[s\].
         time_s: f64,
     },
     /// The Euler-rate regressor is singular at pitch ±90° (|cos θ| < 1e-6).
     GimbalLock {
-        /// Time of the sample [s].
+        /// Time of the sample \[s\].
         time_s: f64,
-        /// Pitch angle θ [rad].
+        /// Pitch angle θ \[rad\].
         pitch_rad: f64,
     },
     /// An explicit-Euler filter step with dt/k ≥ 2 (the configuration was valid for the nominal period only).
     UnstableFilterStep {
-        /// The actual step [s].
+        /// The actual step \[s\].
         dt_s: f64,
-        /// Filter time constant k [s].
+        /// Filter time constant k \[s\].
         time_constant_s: f64,
     },
 }

@@ -31,7 +31,7 @@ use nalgebra::SMatrix;
 /// Everything an [`Estimator`] is built from. `Default` is the single source of the default numbers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EstimatorConfig {
-    /// Nominal sample period [s], > 0: used to validate the filter (explicit Euler dt/k, the bias factor of the
+    /// Nominal sample period \[s\], > 0: used to validate the filter (explicit Euler dt/k, the bias factor of the
     /// refused ZOH pairing) and as dt of the first sample under the paper's zero start. The actual step of each
     /// sample comes from the sample times. Default 0.001 (1 kHz).
     pub sample_period_s: f64,
@@ -41,7 +41,7 @@ pub struct EstimatorConfig {
     pub regressor: RegressorConfig,
     /// The law and its gains. Default: the paper's adaptive law, ℓ = 1/s, Γ = 10.
     pub law: LawConfig,
-    /// Initial estimate Ẑ(0) = (a1 … a7) [units of the parameters]. Default all zero.
+    /// Initial estimate Ẑ(0) = (a1 … a7) \[units of the parameters\]. Default all zero.
     pub initial_estimate: [f64; PARAMETER_COUNT],
     /// Per-parameter bounds the estimate is projected onto. Default unbounded.
     pub bounds: [ParameterBounds; PARAMETER_COUNT],
@@ -66,7 +66,7 @@ impl Default for EstimatorConfig {
 /// What the estimator reports after every sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
-    /// Time of the sample [s].
+    /// Time of the sample \[s\].
     pub time_s: f64,
     /// Whether this sample updated the law (`false` for the sample that primes the filters).
     pub updated: bool,

@@ -9,7 +9,7 @@
 //!
 //! The monitor also keeps Q, so that W = P Ẑ − Q (eq. 9) can be reported for any law's estimate.
 //!
-//! Noise in the regressor inflates λmin (E[(y + n)²] = y² + σ²) while it biases the estimate toward zero
+//! Noise in the regressor inflates λmin (E\[(y + n)²\] = y² + σ²) while it biases the estimate toward zero
 //! (errors-in-variables): a high λmin is necessary, not sufficient, for a good estimate.
 
 use crate::BLOCK_COUNT;
@@ -21,7 +21,7 @@ use crate::regressor::Regression;
 /// Settings of the excitation monitor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExcitationConfig {
-    /// Forgetting rate ℓ of the monitor's P [1/s], ≥ 0. Default 1.0 (the paper's ℓ; with it the monitor's P
+    /// Forgetting rate ℓ of the monitor's P \[1/s\], ≥ 0. Default 1.0 (the paper's ℓ; with it the monitor's P
     /// equals the default adaptive law's).
     pub forgetting_per_s: f64,
     /// Threshold of λmin per block, in [`BlockId::ALL`](crate::BlockId::ALL) order [unit of Y² · s: N²·s for
@@ -29,7 +29,7 @@ pub struct ExcitationConfig {
     /// paper's Γ = 10, Theorem 1's error time constant 1/(Γσ) is 100 s at this σ, i.e. below it the block is
     /// practically not converging. Set per vehicle and gain.
     pub block_thresholds: [f64; BLOCK_COUNT],
-    /// Threshold of λmin of the whole P [same units], ≥ 0. Default 1e-3.
+    /// Threshold of λmin of the whole P \[same units\], ≥ 0. Default 1e-3.
     pub whole_threshold: f64,
 }
 
@@ -50,9 +50,9 @@ pub struct ExcitationReport {
     pub excited: [bool; BLOCK_COUNT],
     /// Whether the whole P's λmin exceeds its threshold now.
     pub whole_excited: bool,
-    /// Sample time [s] at which each block's λmin first exceeded its threshold; `None` until it has.
+    /// Sample time \[s\] at which each block's λmin first exceeded its threshold; `None` until it has.
     pub first_excited_s: [Option<f64>; BLOCK_COUNT],
-    /// Sample time [s] at which the whole P's λmin first exceeded its threshold; `None` until it has.
+    /// Sample time \[s\] at which the whole P's λmin first exceeded its threshold; `None` until it has.
     pub whole_first_excited_s: Option<f64>,
 }
 
@@ -92,7 +92,7 @@ impl ExcitationMonitor {
         })
     }
 
-    /// Adds one regression a step `dt` after the previous one; `time_s` [s] is the sample time recorded when a
+    /// Adds one regression a step `dt` after the previous one; `time_s` \[s\] is the sample time recorded when a
     /// threshold is first exceeded.
     pub fn update(&mut self, regression: &Regression, dt: TimeStep, time_s: f64) -> &ExcitationReport {
         let (decay, weight) = self.forgetting.coefficients(dt);

@@ -84,7 +84,7 @@ pub enum FilterInitialisation {
 /// Configuration of the filter 1/(k s + 1) shared by every signal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilterConfig {
-    /// Filter time constant k [s], > 0. Default 0.001 (the paper's k).
+    /// Filter time constant k \[s\], > 0. Default 0.001 (the paper's k).
     pub time_constant_s: f64,
     /// Discretisation. Default [`FilterDiscretisation::BackwardEuler`].
     pub discretisation: FilterDiscretisation,
@@ -103,7 +103,7 @@ impl Default for FilterConfig {
 }
 
 /// The factor (dt/k)/(1 − e^(−dt/k)) by which an exact ZOH filter paired with the continuous target (x − x_f)/k
-/// multiplies the estimate [1]. 5.034 at dt = 5 ms, k = 1 ms; → 1 as dt/k → 0.
+/// multiplies the estimate \[1\]. 5.034 at dt = 5 ms, k = 1 ms; → 1 as dt/k → 0.
 pub fn zoh_continuous_target_bias(sample_period_s: f64, time_constant_s: f64) -> f64 {
     let h = sample_period_s / time_constant_s;
     h / -(-h).exp_m1()
@@ -112,9 +112,9 @@ pub fn zoh_continuous_target_bias(sample_period_s: f64, time_constant_s: f64) ->
 /// Coefficients of one step s_n = pole·s_n−1 + gain·u (u = u_n, or u_n−1 when `delayed_input`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilterCoefficients {
-    /// Pole of the discrete filter [1].
+    /// Pole of the discrete filter \[1\].
     pub pole: f64,
-    /// Input gain [1]; pole + gain = 1 (unit DC gain).
+    /// Input gain \[1\]; pole + gain = 1 (unit DC gain).
     pub gain: f64,
     /// The step uses the previous input u_n−1 (explicit Euler) instead of u_n.
     pub delayed_input: bool,
@@ -137,7 +137,7 @@ pub struct DiscreteFilter {
 }
 
 impl DiscreteFilter {
-    /// Validates `config` for the nominal sample period `sample_period_s` [s].
+    /// Validates `config` for the nominal sample period `sample_period_s` \[s\].
     ///
     /// Errors: k or the period not finite and > 0; [`FilterDiscretisation::ZohWithContinuousTarget`] (always,
     /// with its bias factor); [`FilterDiscretisation::ExplicitEuler`] with dt/k ≥ 2.
@@ -169,7 +169,7 @@ impl DiscreteFilter {
         Ok(DiscreteFilter { time_constant_s: k, method, initialisation: config.initialisation })
     }
 
-    /// Filter time constant k [s].
+    /// Filter time constant k \[s\].
     pub fn time_constant_s(&self) -> f64 {
         self.time_constant_s
     }
@@ -278,7 +278,7 @@ impl<const M: usize> FilteredDerivative<M> {
     }
 
     /// One step: sample `x` a time `dt` after the previous one, with `c = filter.coefficients(dt)`. Returns the
-    /// target (filtered derivative) [unit of x per second].
+    /// target (filtered derivative) \[unit of x per second\].
     pub fn step(
         &mut self,
         filter: &DiscreteFilter,

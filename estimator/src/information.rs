@@ -26,9 +26,9 @@ use nalgebra::{SMatrix, SVector};
 /// P and Q of one block (1×1 for {a1}, 2×2 for the rotational blocks).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlockInformation<const N: usize> {
-    /// The block of P [unit of Y² · s].
+    /// The block of P \[unit of Y² · s\].
     pub p: SMatrix<f64, N, N>,
-    /// The block of Q [unit of Y·X · s].
+    /// The block of Q \[unit of Y·X · s\].
     pub q: SVector<f64, N>,
 }
 
@@ -112,7 +112,7 @@ impl Information {
         assemble(&thrust, [&r[0], &r[1], &r[2]])
     }
 
-    /// λmin of each block, in [`BlockId::ALL`](crate::BlockId::ALL) order [unit of Y² · s].
+    /// λmin of each block, in [`BlockId::ALL`](crate::BlockId::ALL) order \[unit of Y² · s\].
     pub fn lambda_min(&self) -> [f64; BLOCK_COUNT] {
         [
             self.thrust.p.lambda_min(),
@@ -122,7 +122,7 @@ impl Information {
         ]
     }
 
-    /// λmax of each block, in [`BlockId::ALL`](crate::BlockId::ALL) order [unit of Y² · s].
+    /// λmax of each block, in [`BlockId::ALL`](crate::BlockId::ALL) order \[unit of Y² · s\].
     pub fn lambda_max(&self) -> [f64; BLOCK_COUNT] {
         [
             self.thrust.p.lambda_max(),
@@ -133,7 +133,7 @@ impl Information {
     }
 }
 
-/// Exponential forgetting at rate ℓ [1/s], discretised exactly per step: decay e^(−ℓ dt) and input weight
+/// Exponential forgetting at rate ℓ \[1/s\], discretised exactly per step: decay e^(−ℓ dt) and input weight
 /// (1 − e^(−ℓ dt))/ℓ (dt when ℓ = 0). Caches the last step's coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Forgetting {
@@ -150,7 +150,7 @@ impl Forgetting {
         Ok(Forgetting { rate_per_s, cache: (0f64.to_bits(), 1.0, 0.0) })
     }
 
-    /// ℓ [1/s].
+    /// ℓ \[1/s\].
     pub fn rate_per_s(&self) -> f64 {
         self.rate_per_s
     }

@@ -10,8 +10,8 @@
 //!                               a6 = 1/Jz,  a7 = (Jx − Jy)/Jz
 //! ```
 //!
-//! in the rigid-body model (DESIGN §2; body rates p, q, r; U1 collective thrust [N], U2, U3 differential thrust
-//! [N] acting through the arm l, U4 yaw torque [N·m]):
+//! in the rigid-body model (DESIGN §2; body rates p, q, r; U1 collective thrust \[N\], U2, U3 differential thrust
+//! \[N\] acting through the arm l, U4 yaw torque \[N·m\]):
 //!
 //! ```text
 //! v̇ = a1 · R e3 · U1 − g e3
@@ -75,8 +75,8 @@ use nalgebra::SVector;
 /// Number of estimated parameters (a1…a7).
 pub const PARAMETER_COUNT: usize = 7;
 
-/// The parameter vector Z = (a1 … a7)ᵀ. Units: a1 [1/kg], a2 and a4 [m/(kg·m²)], a3, a5, a7 [1],
-/// a6 [1/(kg·m²)].
+/// The parameter vector Z = (a1 … a7)ᵀ. Units: a1 \[1/kg\], a2 and a4 \[m/(kg·m²)\], a3, a5, a7 \[1\],
+/// a6 \[1/(kg·m²)\].
 pub type Parameters = SVector<f64, PARAMETER_COUNT>;
 
 /// Parameter names, index i holds the name of Z\[i\]: `["a1", …, "a7"]`.

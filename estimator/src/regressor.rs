@@ -83,33 +83,33 @@ pub struct RegressorConfig {
 /// The four inputs of the paper, as the estimator knows them (commanded or applied).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Inputs {
-    /// U1, collective thrust along body z [N].
+    /// U1, collective thrust along body z \[N\].
     pub u1_n: f64,
-    /// U2, roll differential thrust [N], acting through the arm l (torque l·U2 about body x).
+    /// U2, roll differential thrust \[N\], acting through the arm l (torque l·U2 about body x).
     pub u2_n: f64,
-    /// U3, pitch differential thrust [N], acting through the arm l (torque l·U3 about body y).
+    /// U3, pitch differential thrust \[N\], acting through the arm l (torque l·U3 about body y).
     pub u3_n: f64,
-    /// U4, yaw torque about body z [N·m].
+    /// U4, yaw torque about body z \[N·m\].
     pub u4_n_m: f64,
 }
 
 /// One measurement sample: everything the estimator is fed at one instant. Never ground truth.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// Sample time [s]; strictly increasing from sample to sample.
+    /// Sample time \[s\]; strictly increasing from sample to sample.
     pub time_s: f64,
-    /// Body rates (p, q, r) about body x, y, z (FLU) [rad/s], e.g. from the gyro.
+    /// Body rates (p, q, r) about body x, y, z (FLU) \[rad/s\], e.g. from the gyro.
     pub body_rates_rad_s: Vector3<f64>,
     /// Attitude, world (ENU) from body (FLU).
     pub world_from_body: UnitQuaternion<f64>,
-    /// Velocity in the world frame [m/s] (ignored by the accelerometer source).
+    /// Velocity in the world frame \[m/s\] (ignored by the accelerometer source).
     pub velocity_world_m_s: Vector3<f64>,
-    /// Specific force in the body frame [m/s²] (accelerometer; +g on z at rest); needed only by
+    /// Specific force in the body frame \[m/s²\] (accelerometer; +g on z at rest); needed only by
     /// [`TranslationalSource::Accelerometer`].
     pub specific_force_body_m_s2: Option<Vector3<f64>>,
     /// Inputs U1…U4.
     pub inputs: Inputs,
-    /// Gravitational acceleration g [m/s²] (gravity is (0, 0, −g) in the world frame).
+    /// Gravitational acceleration g \[m/s²\] (gravity is (0, 0, −g) in the world frame).
     pub gravity_m_s2: f64,
 }
 
@@ -119,14 +119,14 @@ pub struct Sample {
 /// (roll) in columns 1–2, row 4 (pitch) in 3–4, row 5 (yaw) in 5–6. Unused rows are zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Regression {
-    /// Translational rows 0–2: regressor entries in column a1 [N].
+    /// Translational rows 0–2: regressor entries in column a1 \[N\].
     pub thrust_regressor: Vector3<f64>,
-    /// Translational rows 0–2: targets [m/s²].
+    /// Translational rows 0–2: targets \[m/s²\].
     pub thrust_target: Vector3<f64>,
-    /// Rotational rows 3–5 (roll, pitch, yaw): the two regressor entries of each row ([N] or [N·m], then
-    /// [rad²/s²]).
+    /// Rotational rows 3–5 (roll, pitch, yaw): the two regressor entries of each row (\[N\] or \[N·m\], then
+    /// \[rad²/s²\]).
     pub rotational_regressor: [Vector2<f64>; 3],
-    /// Rotational rows 3–5: targets [rad/s²].
+    /// Rotational rows 3–5: targets \[rad/s²\].
     pub rotational_target: Vector3<f64>,
 }
 
@@ -215,7 +215,7 @@ struct Raw {
     differentiated: SVector<f64, 6>,
     /// Regressor entries and gravity, in the [`INPUT_CHANNELS`] layout.
     inputs: SVector<f64, INPUT_CHANNELS>,
-    /// Accelerometer row (f_z [m/s²], U1 [N]) when that source is used.
+    /// Accelerometer row (f_z \[m/s²\], U1 \[N\]) when that source is used.
     accelerometer: Option<(f64, f64)>,
 }
 
@@ -316,7 +316,7 @@ pub struct RegressorBuilder {
 }
 
 impl RegressorBuilder {
-    /// Validates the configuration; `sample_period_s` [s] is the nominal sample period (used to validate the
+    /// Validates the configuration; `sample_period_s` \[s\] is the nominal sample period (used to validate the
     /// filter and as dt of the first sample under [`FilterInitialisation::Zero`]).
     pub fn new(config: &RegressorConfig, filter: &FilterConfig, sample_period_s: f64) -> Result<Self, ConfigError> {
         config.validate()?;

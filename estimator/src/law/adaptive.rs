@@ -25,9 +25,9 @@ use crate::regressor::Regression;
 /// Gains of the paper's adaptive law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveConfig {
-    /// Forgetting rate ℓ of P and Q [1/s], ≥ 0. Default 1.0 (the paper's ℓ).
+    /// Forgetting rate ℓ of P and Q \[1/s\], ≥ 0. Default 1.0 (the paper's ℓ).
     pub forgetting_per_s: f64,
-    /// Learning gain Γ (scalar or diagonal) [1/(unit of P · s)], > 0. Default `Scalar(10.0)` (the paper's Γ).
+    /// Learning gain Γ (scalar or diagonal) \[1/(unit of P · s)\], > 0. Default `Scalar(10.0)` (the paper's Γ).
     pub gain: Gain,
 }
 

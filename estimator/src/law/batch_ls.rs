@@ -22,7 +22,7 @@ use nalgebra::{SMatrix, SVector};
 /// Settings of batch least squares.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BatchLsConfig {
-    /// Conditioning λmin/λmax of a block's ΣYᵀY below which it is not solved [1], in (0, 1]. Default 1e-9.
+    /// Conditioning λmin/λmax of a block's ΣYᵀY below which it is not solved \[1\], in (0, 1]. Default 1e-9.
     pub min_eigenvalue_ratio: f64,
 }
 

@@ -10,7 +10,7 @@
 //!
 //! Normalisation: Δ scales as (size of P)^N, which differs between blocks by orders of magnitude. Both sides are
 //! divided by n = (tr P_b / N)^N + ν (ν a small floor), which keeps the identity and bounds the mixed regressor
-//! φ = Δ/n ∈ [0, 1] (det ≤ (tr/N)^N for P ⪰ 0): φ measures the conditioning of the block, 1 for P ∝ I, 0 when one
+//! φ = Δ/n ∈ \[0, 1\] (det ≤ (tr/N)^N for P ⪰ 0): φ measures the conditioning of the block, 1 for P ∝ I, 0 when one
 //! direction is unexcited. The update is
 //!
 //! ```text
@@ -33,12 +33,12 @@ use nalgebra::{SMatrix, SVector};
 /// Gains of the DREM law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DremConfig {
-    /// Forgetting rate ℓ of P and Q [1/s], ≥ 0. Default 1.0.
+    /// Forgetting rate ℓ of P and Q \[1/s\], ≥ 0. Default 1.0.
     pub forgetting_per_s: f64,
-    /// Per-parameter gain γ_i [1/s] (the rate at a perfectly conditioned block, φ = 1), > 0.
+    /// Per-parameter gain γ_i \[1/s\] (the rate at a perfectly conditioned block, φ = 1), > 0.
     /// Default `Scalar(100.0)`.
     pub gain: Gain,
-    /// Floor ν of the normaliser n = (tr P/N)^N + ν [unit of P^N], > 0. Default 1e-12.
+    /// Floor ν of the normaliser n = (tr P/N)^N + ν \[unit of P^N\], > 0. Default 1e-12.
     pub normalisation_floor: f64,
 }
 

@@ -29,12 +29,12 @@ use nalgebra::{SMatrix, SVector};
 /// Gains of the finite-time law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FiniteTimeConfig {
-    /// Forgetting rate ℓ of P and Q [1/s], ≥ 0. Default 1.0.
+    /// Forgetting rate ℓ of P and Q \[1/s\], ≥ 0. Default 1.0.
     pub forgetting_per_s: f64,
-    /// Gain Γ: the speed of the estimate far from the solution [unit of the parameter / s], > 0.
+    /// Gain Γ: the speed of the estimate far from the solution \[unit of the parameter / s\], > 0.
     /// Default `Scalar(10.0)`.
     pub gain: Gain,
-    /// Boundary layer ε [unit of W], > 0 (= 0 only with `allow_chattering`). Default 1e-3.
+    /// Boundary layer ε \[unit of W\], > 0 (= 0 only with `allow_chattering`). Default 1e-3.
     pub boundary_layer: f64,
     /// Accept ε = 0, to demonstrate the chattering of the pure sign-like law. Default `false`.
     pub allow_chattering: bool,

@@ -19,9 +19,9 @@ use crate::regressor::Regression;
 /// Gains of the normalised gradient law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GradientConfig {
-    /// Gain Γ [1/(unit of Y² · s)], > 0. Default `Scalar(100.0)`.
+    /// Gain Γ \[1/(unit of Y² · s)\], > 0. Default `Scalar(100.0)`.
     pub gain: Gain,
-    /// Normalisation ν [1/unit of Y²], ≥ 0 (0: unnormalised gradient). Default 1.0.
+    /// Normalisation ν \[1/unit of Y²\], ≥ 0 (0: unnormalised gradient). Default 1.0.
     pub normalisation: f64,
 }
 

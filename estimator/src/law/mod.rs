@@ -13,12 +13,12 @@
 //! fixed-size types: no allocation per update. Each law is fed only regressions built from measurements; none
 //! ever sees the true parameters. Bounds ([`Bounds`]) are applied by projection after every update.
 
-mod adaptive;
-mod batch_ls;
-mod drem;
-mod finite_time;
-mod gradient;
-mod rls;
+pub mod adaptive;
+pub mod batch_ls;
+pub mod drem;
+pub mod finite_time;
+pub mod gradient;
+pub mod rls;
 
 pub use adaptive::{AdaptiveConfig, AdaptiveLaw};
 pub use batch_ls::{BatchLsConfig, BatchLsLaw, batch_least_squares};
@@ -36,17 +36,17 @@ use nalgebra::SMatrix;
 use std::fmt;
 use std::str::FromStr;
 
-/// A validated time step dt [s]: finite and > 0.
+/// A validated time step dt \[s\]: finite and > 0.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
 pub struct TimeStep(f64);
 
 impl TimeStep {
-    /// Validates `dt_s` [s] (finite, > 0).
+    /// Validates `dt_s` \[s\] (finite, > 0).
     pub fn new(dt_s: f64) -> Result<Self, SampleError> {
         if dt_s.is_finite() && dt_s > 0.0 { Ok(TimeStep(dt_s)) } else { Err(SampleError::InvalidTimeStep { dt_s }) }
     }
 
-    /// The step [s].
+    /// The step \[s\].
     pub fn seconds(self) -> f64 {
         self.0
     }

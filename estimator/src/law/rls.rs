@@ -29,18 +29,18 @@ use nalgebra::{SMatrix, SVector};
 /// Settings of recursive least squares.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RlsConfig {
-    /// Forgetting factor λ per sample [1], in (0, 1]; 1 = no forgetting. Default 0.999 (a memory of ≈ 1000
+    /// Forgetting factor λ per sample \[1\], in (0, 1]; 1 = no forgetting. Default 0.999 (a memory of ≈ 1000
     /// samples: 1 s at 1 kHz, the paper's ℓ = 1/s).
     pub forgetting_factor: f64,
-    /// Prior covariance C₀ = c·I [unit of parameter²], > 0 (unused with `exact_initialisation`). Default 100.
+    /// Prior covariance C₀ = c·I \[unit of parameter²\], > 0 (unused with `exact_initialisation`). Default 100.
     pub initial_covariance: f64,
-    /// Upper bound of the covariance's eigenvalues against wind-up [unit of parameter²], > 0; `None` = no bound.
+    /// Upper bound of the covariance's eigenvalues against wind-up \[unit of parameter²\], > 0; `None` = no bound.
     /// Default `Some(1e6)`.
     pub max_covariance: Option<f64>,
     /// Start each block from its exact least-squares solution once its information is well conditioned, instead
     /// of from the prior. Default `false`.
     pub exact_initialisation: bool,
-    /// Conditioning λmin/λmax a block's information must reach before the exact initialisation [1], in (0, 1].
+    /// Conditioning λmin/λmax a block's information must reach before the exact initialisation \[1\], in (0, 1].
     /// Default 1e-6.
     pub min_eigenvalue_ratio: f64,
 }

@@ -1,0 +1,128 @@
+//! Cost of one update of each estimation law on the 7-parameter problem, against one bare rapier step of one
+//! dynamic body, measured in the same run so the ratio can be quoted (target: the paper's law ≤ 0.1 of a rapier
+//! step). Also the whole estimator pipeline (filter + regressor + law + monitor) per sample.
+//!
+//! Inputs are seeded and deterministic: a multisine flight (no randomness at all) run through the estimator's own
+//! regressor builder, so every law sees realistic, persistently exciting regressions.
+//!
+//! Run: `cargo bench --bench estimator_laws` (`-- --quick` for a short run).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{UnitQuaternion, Vector3};
+use quadest_estimator::regressor::RegressorBuilder;
+use quadest_estimator::{
+    EstimationLaw, Estimator, EstimatorConfig, FilterConfig, Inputs, Law, LawConfig, LawKind, LawSetup, Regression,
+    RegressorConfig, Sample, TimeStep,
+};
+use rapier3d::prelude::*;
+use std::hint::black_box;
+
+const DT_S: f64 = 0.001;
+const SAMPLES: usize = 4096;
+
+/// A deterministic multisine flight of the Table 1 vehicle (rates, attitude, velocity, inputs).
+fn samples() -> Vec<Sample> {
+    let tau = std::f64::consts::TAU;
+    let mut attitude = UnitQuaternion::identity();
+    let mut velocity = Vector3::zeros();
+    (0..SAMPLES)
+        .map(|i| {
+            let t = i as f64 * DT_S;
+            let rates = Vector3::new(
+                0.5 * (tau * 0.9 * t).sin() + 0.3 * (tau * 2.3 * t + 1.0).sin(),
+                0.4 * (tau * 1.3 * t + 0.5).sin() + 0.3 * (tau * 3.1 * t).sin(),
+                0.5 * (tau * 0.7 * t + 2.0).sin() + 0.2 * (tau * 1.7 * t).sin(),
+            );
+            attitude *= UnitQuaternion::from_scaled_axis(rates * DT_S);
+            let u1 = 2.45 * (1.0 + 0.3 * (tau * 0.6 * t).sin());
+            velocity += (attitude * Vector3::z() * (4.0 * u1) - Vector3::z() * 9.81) * DT_S;
+            Sample {
+                time_s: t,
+                body_rates_rad_s: rates,
+                world_from_body: attitude,
+                velocity_world_m_s: velocity,
+                specific_force_body_m_s2: Some(Vector3::z() * (4.0 * u1)),
+                inputs: Inputs {
+                    u1_n: u1,
+                    u2_n: 0.3 * (tau * 0.9 * t).cos(),
+                    u3_n: 0.25 * (tau * 1.3 * t).cos(),
+                    u4_n_m: 0.1 * (tau * 0.7 * t).cos(),
+                },
+                gravity_m_s2: 9.81,
+            }
+        })
+        .collect()
+}
+
+fn regressions(samples: &[Sample]) -> Vec<Regression> {
+    let mut builder = RegressorBuilder::new(&RegressorConfig::default(), &FilterConfig::default(), DT_S)
+        .expect("default configuration is valid");
+    samples.iter().filter_map(|s| builder.push(s).expect("valid sample").map(|(r, _)| r)).collect()
+}
+
+fn laws(c: &mut Criterion) {
+    let samples = samples();
+    let regressions = regressions(&samples);
+    let dt = TimeStep::new(DT_S).expect("positive");
+    let mut group = c.benchmark_group("law_update");
+    for kind in LawKind::ALL {
+        let mut law = Law::new(&LawConfig::default_for(kind), &LawSetup::default()).expect("default is valid");
+        // Warm up past the start (RLS exact start, batch conditioning) so the steady-state path is measured.
+        for r in &regressions {
+            law.update(r, dt);
+        }
+        let mut i = 0;
+        group.bench_function(kind.name(), |b| {
+            b.iter(|| {
+                law.update(black_box(&regressions[i % regressions.len()]), dt);
+                i += 1;
+            });
+        });
+        black_box(law.estimate());
+    }
+    group.finish();
+
+    let mut estimator = Estimator::new(&EstimatorConfig::default()).expect("default is valid");
+    let mut i = 0;
+    // Sample times must increase: keep shifting the record by its length.
+    let period = SAMPLES as f64 * DT_S;
+    c.bench_function("estimator_update_adaptive", |b| {
+        b.iter(|| {
+            let mut s = samples[i % SAMPLES];
+            s.time_s += (i / SAMPLES) as f64 * period;
+            if i % SAMPLES == 0 && i > 0 {
+                estimator.restart_filters();
+            }
+            black_box(estimator.update(black_box(&s)).expect("valid sample"));
+            i += 1;
+        });
+    });
+}
+
+fn rapier_step(c: &mut Criterion) {
+    // One dynamic body (Table 1 mass and inertia), no collider, the wrench reset and applied every step.
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = DT_S;
+    let body = RigidBodyBuilder::dynamic()
+        .additional_mass_properties(MassProperties::new(Vector::ZERO, 0.25, Vector::new(0.033, 0.033, 0.061)))
+        .can_sleep(false)
+        .gyroscopic_forces_enabled(true)
+        .allow_fast_rotation(true)
+        .translation(Vector::new(0.0, 0.0, 10.0));
+    let handle = world.insert_body(body);
+    c.bench_function("rapier_step_one_body", |b| {
+        b.iter(|| {
+            let rb = &mut world.bodies[handle];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force(Vector::new(0.0, 0.0, 0.25 * 9.81), false);
+            rb.add_torque(Vector::new(1e-4, -1e-4, 1e-5), false);
+            world.step();
+        });
+    });
+    black_box(world.bodies[handle].translation());
+}
+
+criterion_group!(benches, laws, rapier_step);
+criterion_main!(benches);
