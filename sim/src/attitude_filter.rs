@@ -44,7 +44,7 @@ pub struct AttitudeFilterConfig {
     /// Accelerometer offset subtracted before use, sensor frame [m/s²] (from a level calibration).
     /// Default `[0, 0, 0]`.
     pub accel_offset_sensor_m_s2: [f64; 3],
-    /// Longest interval integrated in one update [s] (gaps are clamped). Default 0.05.
+    /// Longest interval integrated in one update \[s\] (gaps are clamped). Default 0.05.
     pub max_dt_s: f64,
 }
 
@@ -136,7 +136,7 @@ pub fn level_calibration(
 /// The filter's output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttitudeEstimate {
-    /// Time of the last sample used [s].
+    /// Time of the last sample used \[s\].
     pub time_s: f64,
     /// Estimated attitude `world_from_body`.
     pub world_from_body: UnitQuaternion<f64>,
@@ -147,7 +147,7 @@ pub struct AttitudeEstimate {
 }
 
 impl AttitudeEstimate {
-    /// Angle between the estimated and the true body z axes [rad] (tilt error, insensitive to yaw).
+    /// Angle between the estimated and the true body z axes \[rad\] (tilt error, insensitive to yaw).
     pub fn tilt_error_rad(&self, true_world_from_body: &UnitQuaternion<f64>) -> f64 {
         let z_est = self.world_from_body * Vector3::z();
         let z_true = true_world_from_body * Vector3::z();

@@ -33,17 +33,17 @@ use crate::mpu6050::SensorConfigError;
 use crate::rng::{self, StreamRng};
 use crate::state::RigidState;
 
-/// Default cutoff of the `filtered_difference` velocity [Hz].
+/// Default cutoff of the `filtered_difference` velocity \[Hz\].
 fn default_cutoff_hz() -> f64 {
     10.0
 }
 
-/// Default window of the `linear_fit` velocity [frames].
+/// Default window of the `linear_fit` velocity \[frames\].
 fn default_window_samples() -> u32 {
     5
 }
 
-/// Largest `linear_fit` window [frames].
+/// Largest `linear_fit` window \[frames\].
 pub const MAX_FIT_WINDOW_SAMPLES: u32 = 256;
 
 /// How the motion-capture velocity is obtained (tagged by `kind`). Default `filtered_difference` at 10 Hz.
@@ -52,13 +52,13 @@ pub const MAX_FIT_WINDOW_SAMPLES: u32 = 256;
 pub enum MocapVelocityConfig {
     /// Backward difference of received positions smoothed by a first-order low-pass.
     FilteredDifference {
-        /// −3 dB cutoff of the smoothing filter [Hz]. Default 10.
+        /// −3 dB cutoff of the smoothing filter \[Hz\]. Default 10.
         #[serde(default = "default_cutoff_hz")]
         cutoff_hz: f64,
     },
     /// Least-squares slope over the last `window_samples` received positions.
     LinearFit {
-        /// Window length [frames], 2–256. Default 5.
+        /// Window length \[frames\], 2–256. Default 5.
         #[serde(default = "default_window_samples")]
         window_samples: u32,
     },
@@ -82,13 +82,13 @@ impl Default for MocapVelocityConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct MocapConfig {
-    /// Frame rate [Hz] (at most the physics rate). Default 100.
+    /// Frame rate \[Hz\] (at most the physics rate). Default 100.
     pub rate_hz: f64,
-    /// Delay from capture to arrival [s]. Default 0.005.
+    /// Delay from capture to arrival \[s\]. Default 0.005.
     pub latency_s: f64,
-    /// Position noise, standard deviation per world axis [m]. Default 0.0005 (0.5 mm).
+    /// Position noise, standard deviation per world axis \[m\]. Default 0.0005 (0.5 mm).
     pub position_noise_m: f64,
-    /// Attitude noise, standard deviation per body axis of a small rotation [rad]. Default 0.001745 (0.1°).
+    /// Attitude noise, standard deviation per body axis of a small rotation \[rad\]. Default 0.001745 (0.1°).
     pub attitude_noise_rad: f64,
     /// Probability that a frame is lost [0, 1). Default 0.
     pub dropout_probability: f64,
@@ -180,7 +180,7 @@ impl MocapConfig {
         Ok(())
     }
 
-    /// Nominal low-frequency delay of the velocity estimate behind the capture instant [s] (excluding latency).
+    /// Nominal low-frequency delay of the velocity estimate behind the capture instant \[s\] (excluding latency).
     pub fn velocity_delay_s(&self) -> f64 {
         let dt = 1.0 / self.rate_hz;
         match self.velocity {
@@ -216,11 +216,11 @@ impl MocapConfig {
 /// One motion-capture frame as it arrives at the estimator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MocapSample {
-    /// Capture instant (true-state time the frame shows) [s].
+    /// Capture instant (true-state time the frame shows) \[s\].
     pub measured_time_s: f64,
-    /// Instant the frame became available (physics time of the step that delivered it) [s].
+    /// Instant the frame became available (physics time of the step that delivered it) \[s\].
     pub arrival_time_s: f64,
-    /// Measured position of the body origin, world frame [m].
+    /// Measured position of the body origin, world frame \[m\].
     pub position_world_m: Vector3<f64>,
     /// Measured attitude `world_from_body`.
     pub world_from_body: UnitQuaternion<f64>,
@@ -315,7 +315,7 @@ impl Mocap {
         &self.config
     }
 
-    /// Latency rounded up to whole physics steps [s] (the latency the samples actually have).
+    /// Latency rounded up to whole physics steps \[s\] (the latency the samples actually have).
     pub fn effective_latency_s(&self) -> f64 {
         self.latency_steps as f64 / self.physics_rate_hz
     }

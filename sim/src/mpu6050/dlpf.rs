@@ -11,7 +11,7 @@
 //! (the datasheet's narrow settings have less delay than any all-pole low-pass: 5 Hz with 19 ms); the whole-sample
 //! delay adds what the wide settings have in excess. [`DlpfDesign::for_config`] solves, by nested bisection on
 //! the exact digital response, for `(ω_n, ρ, d)` such that the **−3 dB frequency** (computed in closed form from
-//! the coefficients) and the **DC group delay** (`Σ n h[n] / Σ h[n]`, the centroid of the impulse response, equal
+//! the coefficients) and the **DC group delay** (`Σ n h\[n\] / Σ h\[n\]`, the centroid of the impulse response, equal
 //! to the delay of a slow ramp or the area between a unit step and the step response) equal the table's figures to
 //! round-off. `d` is the smallest whole delay that leaves a residual the biquad can supply.
 //!
@@ -25,9 +25,9 @@
 
 use nalgebra::Vector3;
 
-/// Gyroscope internal sample rate with `DLPF_CFG` 0 (or the reserved 7) [Hz].
+/// Gyroscope internal sample rate with `DLPF_CFG` 0 (or the reserved 7) \[Hz\].
 pub const GYRO_INTERNAL_RATE_FAST_HZ: f64 = 8000.0;
-/// Gyroscope internal sample rate with `DLPF_CFG` 1–6, and the accelerometer's rate in every setting [Hz].
+/// Gyroscope internal sample rate with `DLPF_CFG` 1–6, and the accelerometer's rate in every setting \[Hz\].
 pub const INTERNAL_RATE_HZ: f64 = 1000.0;
 /// Largest whole-sample delay a design may use (the designs use at most 2).
 pub const MAX_DELAY_SAMPLES: usize = 7;
@@ -35,15 +35,15 @@ pub const MAX_DELAY_SAMPLES: usize = 7;
 /// One row of the datasheet's `DLPF_CFG` table (PS-MPU-6000A-00 rev 3.4, register 26).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DlpfTableRow {
-    /// Accelerometer bandwidth [Hz].
+    /// Accelerometer bandwidth \[Hz\].
     pub accel_bandwidth_hz: f64,
-    /// Accelerometer delay [s].
+    /// Accelerometer delay \[s\].
     pub accel_delay_s: f64,
-    /// Gyroscope bandwidth [Hz].
+    /// Gyroscope bandwidth \[Hz\].
     pub gyro_bandwidth_hz: f64,
-    /// Gyroscope delay [s].
+    /// Gyroscope delay \[s\].
     pub gyro_delay_s: f64,
-    /// Gyroscope internal sample rate ("Fs") [Hz].
+    /// Gyroscope internal sample rate ("Fs") \[Hz\].
     pub gyro_rate_hz: f64,
 }
 
@@ -114,7 +114,7 @@ pub enum DlpfSensor {
 /// Transfer function `H(z) = z^(−d) (b0 + b1 z⁻¹ + b2 z⁻²) / (1 + a1 z⁻¹ + a2 z⁻²)` with unit DC gain.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DlpfDesign {
-    /// Rate the filter runs at [Hz].
+    /// Rate the filter runs at \[Hz\].
     pub sample_rate_hz: f64,
     /// Numerator `(b0, b1, b2)`.
     pub b: [f64; 3],
@@ -122,9 +122,9 @@ pub struct DlpfDesign {
     pub a: [f64; 2],
     /// Whole-sample delay `d` at `sample_rate_hz`.
     pub delay_samples: usize,
-    /// The datasheet bandwidth the design targets [Hz].
+    /// The datasheet bandwidth the design targets \[Hz\].
     pub target_bandwidth_hz: f64,
-    /// The datasheet delay the design targets [s].
+    /// The datasheet delay the design targets \[s\].
     pub target_delay_s: f64,
 }
 
@@ -149,7 +149,7 @@ fn power_poly(p: [f64; 3]) -> [f64; 3] {
     [p[0] * p[0] + p[1] * p[1] + p[2] * p[2] - 2.0 * p[0] * p[2], 2.0 * (p[0] * p[1] + p[1] * p[2]), 4.0 * p[0] * p[2]]
 }
 
-/// Lowest frequency where the biquad's gain falls to `1/√2`, in closed form [Hz] (`fs/2` if it never does).
+/// Lowest frequency where the biquad's gain falls to `1/√2`, in closed form \[Hz\] (`fs/2` if it never does).
 fn biquad_minus_3db_hz(b: [f64; 3], a: [f64; 2], sample_rate_hz: f64) -> f64 {
     let n = power_poly(b);
     let d = power_poly([1.0, a[0], a[1]]);
@@ -170,12 +170,12 @@ fn biquad_minus_3db_hz(b: [f64; 3], a: [f64; 2], sample_rate_hz: f64) -> f64 {
     if c.is_finite() { c.acos() / std::f64::consts::TAU * sample_rate_hz } else { sample_rate_hz / 2.0 }
 }
 
-/// DC group delay of the biquad [samples]: centroid of the numerator minus that of the denominator.
+/// DC group delay of the biquad \[samples\]: centroid of the numerator minus that of the denominator.
 fn biquad_dc_delay_samples(b: [f64; 3], a: [f64; 2]) -> f64 {
     (b[1] + 2.0 * b[2]) / (b[0] + b[1] + b[2]) - (a[0] + 2.0 * a[1]) / (1.0 + a[0] + a[1])
 }
 
-/// Natural frequency [Hz] of the prototype with zero `rho` whose digital −3 dB point is `bandwidth_hz`.
+/// Natural frequency \[Hz\] of the prototype with zero `rho` whose digital −3 dB point is `bandwidth_hz`.
 fn solve_natural_hz(bandwidth_hz: f64, rho: f64, sample_rate_hz: f64) -> f64 {
     // The −3 dB point grows monotonically with ω_n; bisect in log space.
     let (mut lo, mut hi) = (bandwidth_hz * 1e-2, bandwidth_hz * 1e2);
@@ -250,12 +250,12 @@ impl DlpfDesign {
         (eval(power_poly(self.b)) / eval(power_poly([1.0, self.a[0], self.a[1]]))).max(0.0).sqrt()
     }
 
-    /// −3 dB frequency computed in closed form from the coefficients [Hz].
+    /// −3 dB frequency computed in closed form from the coefficients \[Hz\].
     pub fn bandwidth_hz(&self) -> f64 {
         biquad_minus_3db_hz(self.b, self.a, self.sample_rate_hz)
     }
 
-    /// DC group delay from the coefficients, whole-sample delay included [s].
+    /// DC group delay from the coefficients, whole-sample delay included \[s\].
     pub fn dc_group_delay_s(&self) -> f64 {
         (biquad_dc_delay_samples(self.b, self.a) + self.delay_samples as f64) / self.sample_rate_hz
     }
@@ -266,7 +266,7 @@ impl DlpfDesign {
         (0..len).map(|i| filter.push(Vector3::repeat(if i == 0 { 1.0 } else { 0.0 })).x).collect()
     }
 
-    /// Equivalent (one-sided) noise bandwidth `B = (fs/2) Σ h[n]²` [Hz]: white noise of one-sided density `N`
+    /// Equivalent (one-sided) noise bandwidth `B = (fs/2) Σ h\[n\]²` \[Hz\]: white noise of one-sided density `N`
     /// leaves the filter with standard deviation `N √B`. Summed over the impulse response until it has decayed.
     pub fn noise_bandwidth_hz(&self) -> f64 {
         let len = (self.sample_rate_hz * 2.0) as usize + 64;

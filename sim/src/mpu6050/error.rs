@@ -41,9 +41,9 @@ pub enum SensorConfigError {
     RateAbovePhysics {
         /// Field path (the setting that determines the rate).
         field: &'static str,
-        /// Resulting output rate [Hz].
+        /// Resulting output rate \[Hz\].
         rate_hz: f64,
-        /// Physics rate [Hz].
+        /// Physics rate \[Hz\].
         physics_rate_hz: f64,
     },
     /// `DLPF_CFG` outside 0–6 (7 is reserved in the datasheet).
@@ -65,7 +65,7 @@ pub enum SensorConfigError {
     /// The physics rate passed alongside the configuration is not a finite positive number.
     #[error("physics_rate_hz: {value} must be finite and positive")]
     PhysicsRate {
-        /// The rejected rate [Hz].
+        /// The rejected rate \[Hz\].
         value: f64,
     },
 }

@@ -68,7 +68,7 @@ pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
 const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Gyro full-scale ranges the device offers (`FS_SEL` 0–3) [°/s].
 pub const GYRO_FULL_SCALES_DPS: &[u32] = &[250, 500, 1000, 2000];
-/// Accelerometer full-scale ranges the device offers (`AFS_SEL` 0–3) [g].
+/// Accelerometer full-scale ranges the device offers (`AFS_SEL` 0–3) \[g\].
 pub const ACCEL_FULL_SCALES_G: &[u32] = &[2, 4, 8, 16];
 
 /// Gyro sensitivity of a full-scale range, from the datasheet [LSB/(°/s)] (`None` if the range is not offered).
@@ -181,7 +181,7 @@ pub struct GyroConfig {
     /// Bias instability `B` (Allan floor `0.664 B`) [rad/s]. Default 20 °/h = 9.70e-5 (assumed: not in the
     /// datasheet).
     pub bias_instability_rad_s: f64,
-    /// Correlation time of the Gauss–Markov bias-instability process [s]. Default 100.
+    /// Correlation time of the Gauss–Markov bias-instability process \[s\]. Default 100.
     pub bias_correlation_time_s: f64,
     /// Bias random walk `K`: the bias standard deviation grows as `K √t` [rad/s/√s = rad/s²/√Hz].
     /// Default 2e-5 (assumed: not in the datasheet).
@@ -212,7 +212,7 @@ impl Default for GyroConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct AccelConfig {
-    /// Full-scale range ±2/4/8/16 [g]. Default 8 (what flight controllers select; power-on value is 2).
+    /// Full-scale range ±2/4/8/16 \[g\]. Default 8 (what flight controllers select; power-on value is 2).
     pub full_scale_g: u32,
     /// One-sided noise spectral density [m/s²/√Hz]. Default 400 µg/√Hz = 3.92e-3.
     pub noise_density_m_s2_sqrt_hz: f64,
@@ -227,7 +227,7 @@ pub struct AccelConfig {
     pub turn_on_bias_tolerance_m_s2: [f64; 3],
     /// Bias instability `B` (Allan floor `0.664 B`) [m/s²]. Default 1e-3 (≈ 0.1 mg; assumed).
     pub bias_instability_m_s2: f64,
-    /// Correlation time of the Gauss–Markov bias-instability process [s]. Default 100.
+    /// Correlation time of the Gauss–Markov bias-instability process \[s\]. Default 100.
     pub bias_correlation_time_s: f64,
     /// Bias random walk `K`: the bias standard deviation grows as `K √t` [m/s²/√s = m/s³/√Hz].
     /// Default 2e-4 (assumed).
@@ -261,10 +261,10 @@ pub struct Mpu6050Config {
     /// `SMPLRT_DIV` (register 25): output rate = gyro internal rate / (1 + SMPLRT_DIV). Default 0 (1 kHz with
     /// `dlpf_cfg` 3).
     pub smplrt_div: u8,
-    /// Mounting rotation `sensor_from_body` as ZYX Euler angles `[roll, pitch, yaw]` [rad]
+    /// Mounting rotation `sensor_from_body` as ZYX Euler angles `[roll, pitch, yaw]` \[rad\]
     /// (`R = Rz(yaw) Ry(pitch) Rx(roll)` maps body vectors to sensor axes). Default `[0, 0, 0]`.
     pub sensor_from_body_rpy_rad: [f64; 3],
-    /// Position of the sensor relative to the body origin (centre of mass), body frame [m]. Default `[0, 0, 0]`.
+    /// Position of the sensor relative to the body origin (centre of mass), body frame \[m\]. Default `[0, 0, 0]`.
     pub lever_arm_body_m: [f64; 3],
     /// How tolerances become per-unit draws. Default `gaussian_3_sigma`.
     pub tolerance_distribution: ToleranceDistribution,
@@ -322,7 +322,7 @@ impl Mpu6050Config {
         self
     }
 
-    /// Sets the accelerometer full-scale range [g] (2/4/8/16; checked by [`Self::validate`]).
+    /// Sets the accelerometer full-scale range \[g\] (2/4/8/16; checked by [`Self::validate`]).
     pub fn with_accel_range_g(mut self, full_scale_g: u32) -> Self {
         self.accel.full_scale_g = full_scale_g;
         self
@@ -334,12 +334,12 @@ impl Mpu6050Config {
         self
     }
 
-    /// Gyro internal sample rate for this `DLPF_CFG` [Hz] (8000 for 0, 1000 otherwise).
+    /// Gyro internal sample rate for this `DLPF_CFG` \[Hz\] (8000 for 0, 1000 otherwise).
     pub fn gyro_internal_rate_hz(&self) -> f64 {
         if self.dlpf_cfg == 0 { dlpf::GYRO_INTERNAL_RATE_FAST_HZ } else { INTERNAL_RATE_HZ }
     }
 
-    /// Output sample rate, gyro internal rate / (1 + SMPLRT_DIV) [Hz].
+    /// Output sample rate, gyro internal rate / (1 + SMPLRT_DIV) \[Hz\].
     pub fn sample_rate_hz(&self) -> f64 {
         self.gyro_internal_rate_hz() / (1.0 + f64::from(self.smplrt_div))
     }
@@ -454,15 +454,15 @@ pub struct Mpu6050UnitErrors {
 /// One output sample of the MPU-6050, as the flight controller reads it from the data registers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImuSample {
-    /// Instant the sample was taken (its internal tick) [s].
+    /// Instant the sample was taken (its internal tick) \[s\].
     pub time_s: f64,
     /// Angular rate in the sensor frame [rad/s] (counts / sensitivity unless quantisation is off).
     pub gyro_sensor_rad_s: Vector3<f64>,
     /// Specific force in the sensor frame [m/s²] (+g on z at rest, level).
     pub accel_sensor_m_s2: Vector3<f64>,
-    /// Raw `GYRO_[XYZ]OUT` registers [LSB] (always rounded and clamped to 16 bits).
+    /// Raw `GYRO_\[XYZ\]OUT` registers \[LSB\] (always rounded and clamped to 16 bits).
     pub gyro_counts: [i16; 3],
-    /// Raw `ACCEL_[XYZ]OUT` registers [LSB] (always rounded and clamped to 16 bits).
+    /// Raw `ACCEL_\[XYZ\]OUT` registers \[LSB\] (always rounded and clamped to 16 bits).
     pub accel_counts: [i16; 3],
 }
 
@@ -795,12 +795,12 @@ impl Mpu6050 {
         self.sensor_from_body
     }
 
-    /// Output sample rate [Hz].
+    /// Output sample rate \[Hz\].
     pub fn sample_rate_hz(&self) -> f64 {
         self.config.sample_rate_hz()
     }
 
-    /// Physics rate the device was built for [Hz].
+    /// Physics rate the device was built for \[Hz\].
     pub fn physics_rate_hz(&self) -> f64 {
         self.physics_rate_hz
     }
