@@ -7,6 +7,11 @@
 //!
 //! Frames: world ENU (z up, gravity `(0, 0, −g)`), body FLU (x forward, y left, z up).
 
+#![allow(
+    rustdoc::broken_intra_doc_links,
+    reason = "units are written in brackets ([s], [m/s]); these doc comments also become JSON-Schema descriptions, where escapes would show"
+)]
+
 pub mod attitude_filter;
 pub mod convert;
 pub mod mocap;

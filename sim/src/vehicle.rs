@@ -73,6 +73,16 @@ pub enum VehicleError {
     },
 }
 
+impl VehicleError {
+    /// The offending field, e.g. `mass_kg` or `inertia_kg_m2`.
+    pub fn field(&self) -> &'static str {
+        match self {
+            VehicleError::NotPositive { field, .. } => field.split(' ').next().unwrap_or(field),
+            VehicleError::TriangleInequality { .. } => "inertia_kg_m2",
+        }
+    }
+}
+
 impl VehicleParams {
     /// Checks that the vehicle is physically possible: positive mass, arm and gear height, positive principal
     /// moments that satisfy the triangle inequality of a rigid body.

@@ -2,6 +2,8 @@
 //! it settles from a 1 m offset, tracks a figure-8 flown at over 1 m/s, and the same flight twice is identical
 //! bit for bit.
 
+#![allow(clippy::unwrap_used, reason = "integration test: a panic is the failure report")]
+
 use nalgebra::{Vector3, Vector4};
 use quadest_sim::controller::Setpoint;
 use quadest_sim::rig::{Rig, RigConfig, nav_from_truth};

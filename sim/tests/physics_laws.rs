@@ -2,6 +2,8 @@
 //! conservation of angular momentum of a torque-free body, hover balance (thrust m·g holds altitude, forces do not
 //! accumulate across steps), and Euler's rotational equations with the a2…a7 of DESIGN.md §2.
 
+#![allow(clippy::unwrap_used, reason = "integration test: a panic is the failure report")]
+
 use approx::assert_relative_eq;
 use nalgebra::{UnitQuaternion, Vector3};
 use quadest_sim::vehicle::VehicleParams;
