@@ -1,0 +1,103 @@
+//! The viewer layout shipped with every recording, built in code from the entity paths of [`super::paths`].
+//!
+//! Tabs: *Parameters* (3D world beside one plot per parameter a1…a7 with the truth and every estimate),
+//! *Errors* (estimate − truth per parameter), *Excitation* (λmin of each block of P, per estimator, and when each
+//! estimator was fed), *Sensors* (gyro against true rates, accelerometer against true specific force) and
+//! *Inputs* (commanded against applied U1…U4, motor speeds, true velocity).
+
+use rerun::blueprint::{Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, Tabs, TimePanel, TimeSeriesView};
+
+use super::SIM_TIMELINE;
+use super::paths::{self, AXES, NUM_PARAMS};
+use crate::trace::Trace;
+
+/// The viewer layout for a recording of `trace` (one series per estimator of the trace).
+///
+/// It is sent with the data by [`super::record`]; it is public so a caller streaming to a live viewer can send it
+/// again (e.g. after the user reset the layout).
+pub fn blueprint(trace: &Trace) -> Blueprint {
+    let estimators: Vec<&str> = trace.estimators.iter().map(|e| e.name.as_str()).collect();
+
+    let world = Spatial3DView::new("World")
+        .with_origin(paths::world())
+        .with_contents([paths::include_subtree(&paths::world())]);
+    let params = Grid::new((0..NUM_PARAMS).map(|i| param_view(i, &estimators))).with_grid_columns(2);
+    let overview = Horizontal::new([world.into(), params.into()]).with_column_shares([1.0, 2.0]);
+
+    let errors = Grid::new((0..NUM_PARAMS).map(|i| error_view(i, &estimators))).with_grid_columns(2);
+
+    let mut excitation: Vec<ContainerLike> = estimators
+        .iter()
+        .map(|&name| {
+            TimeSeriesView::new(format!("λmin of P: {name}"))
+                .with_origin(paths::excitation(name))
+                .with_contents([paths::include_subtree(&paths::excitation(name))])
+                .into()
+        })
+        .collect();
+    excitation.push(
+        TimeSeriesView::new("Estimator fed (1) or not (0)")
+            .with_contents(estimators.iter().map(|&name| paths::include(&paths::estimator_active(name))))
+            .into(),
+    );
+    let excitation = Grid::new(excitation).with_grid_columns(2);
+
+    let gyro = AXES
+        .iter()
+        .map(|&axis| pair_view(format!("Gyro {axis} [rad/s]"), &paths::gyro(axis), &paths::rates_truth(axis)));
+    let accel = AXES.iter().map(|&axis| {
+        pair_view(format!("Accel {axis} [m/s²]"), &paths::accel(axis), &paths::specific_force_truth(axis))
+    });
+    let sensors = Grid::new(gyro.chain(accel)).with_grid_columns(3);
+
+    let units = ["[N]", "[N]", "[N]", "[N·m]"];
+    let mut inputs: Vec<ContainerLike> = (0..4)
+        .map(|k| pair_view(format!("U{} {}", k + 1, units[k]), &paths::input_commanded(k), &paths::input_applied(k)))
+        .collect();
+    inputs.push(
+        TimeSeriesView::new("Motor speeds [rad/s]")
+            .with_origin(paths::motors())
+            .with_contents([paths::include_subtree(&paths::motors())])
+            .into(),
+    );
+    inputs.push(
+        TimeSeriesView::new("True velocity [m/s]")
+            .with_contents(AXES.iter().map(|&axis| paths::include(&paths::velocity_truth(axis))))
+            .into(),
+    );
+    let inputs = Grid::new(inputs).with_grid_columns(3);
+
+    let tabs = Tabs::new([
+        overview.with_name("Parameters").into(),
+        errors.with_name("Errors").into(),
+        excitation.with_name("Excitation").into(),
+        sensors.with_name("Sensors").into(),
+        inputs.with_name("Inputs").into(),
+    ]);
+
+    Blueprint::new(tabs)
+        .with_auto_layout(false)
+        .with_auto_views(false)
+        .with_time_panel(TimePanel::new().with_timeline(SIM_TIMELINE))
+}
+
+/// Parameter `a{index + 1}`: truth and every estimate.
+fn param_view(index: usize, estimators: &[&str]) -> ContainerLike {
+    let contents = std::iter::once(paths::include(&paths::param_truth(index)))
+        .chain(estimators.iter().map(|&name| paths::include(&paths::param_estimate(index, name))));
+    TimeSeriesView::new(paths::param_name(index)).with_origin(paths::param(index)).with_contents(contents).into()
+}
+
+/// Parameter `a{index + 1}`: error of every estimate.
+fn error_view(index: usize, estimators: &[&str]) -> ContainerLike {
+    let contents = estimators.iter().map(|&name| paths::include(&paths::param_error(index, name)));
+    TimeSeriesView::new(format!("{} error", paths::param_name(index)))
+        .with_origin(paths::param(index))
+        .with_contents(contents)
+        .into()
+}
+
+/// A measured (or commanded) series beside its truth (or applied) counterpart.
+fn pair_view(name: String, first: &rerun::EntityPath, second: &rerun::EntityPath) -> ContainerLike {
+    TimeSeriesView::new(name).with_contents([paths::include(first), paths::include(second)]).into()
+}
