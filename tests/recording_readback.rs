@@ -1,0 +1,308 @@
+//! Reads a recording written by `quadest::recording::write_rrd` back with the same rerun version (never a golden
+//! `.rrd`: the format is version-bound) and checks what the viewer will find in the one file: every parameter's
+//! truth and estimate series with the expected number of samples (NaN samples left out), the `sim_time` timeline
+//! and no wall-clock `log_time`/`log_tick` on the data, the scenario text and seed as recording properties, and a
+//! blueprint store whose per-parameter plots show the truth and every estimator. A failed write must name the path
+//! and leave neither a partial file nor a temporary file behind.
+
+#![allow(clippy::unwrap_used, reason = "integration test: a panic is the failure report")]
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use quadest::recording::{self, RecordingError};
+use quadest::trace::{EstimatorTrace, RecordingMeta, Trace};
+use rerun::external::arrow::array::{Array, StringArray, UInt64Array};
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::time::TimeType;
+use rerun::{ComponentIdentifier, StoreKind};
+
+const SAMPLES: usize = 500;
+const RATE_HZ: f64 = 100.0;
+/// The `rls` estimator starts this many samples late (NaN estimates before).
+const RLS_LATE: usize = 10;
+const YAML: &str = "name: readback\nseed: 42\nvehicle:\n  mass_kg: 0.25\n";
+
+fn meta() -> RecordingMeta {
+    let l = 0.25_f64;
+    let d = l / 2.0_f64.sqrt();
+    RecordingMeta {
+        scenario_name: "readback".to_owned(),
+        scenario_yaml: YAML.to_owned(),
+        seed: 42,
+        outcome: "completed".to_owned(),
+        rotor_positions_body_m: [[d, -d, 0.0], [d, d, 0.0], [-d, d, 0.0], [-d, -d, 0.0]],
+        arm_length_m: l,
+    }
+}
+
+fn estimator(name: &str, late: usize) -> EstimatorTrace {
+    EstimatorTrace {
+        name: name.to_owned(),
+        law: name.to_owned(),
+        estimates: (0..SAMPLES)
+            .map(|i| if i < late { [f64::NAN; 7] } else { std::array::from_fn(|k| (k + 1) as f64 * 0.9) })
+            .collect(),
+        lambda_min_blocks: (0..SAMPLES).map(|i| [i as f64 * 1e-3; 4]).collect(),
+        active: (0..SAMPLES).map(|i| i >= late).collect(),
+    }
+}
+
+fn trace() -> Trace {
+    let t = |i: usize| i as f64 / RATE_HZ;
+    let mut gyro: Vec<[f64; 3]> = (0..SAMPLES).map(|i| [0.1 * t(i).sin(), 0.0, 0.01]).collect();
+    gyro[0] = [f64::NAN; 3]; // No gyro sample yet at t = 0.
+    Trace {
+        time_s: (0..SAMPLES).map(t).collect(),
+        position_world_m: (0..SAMPLES).map(|i| [t(i).cos(), t(i).sin(), 1.0]).collect(),
+        world_from_body_xyzw: vec![[0.0, 0.0, 0.0, 1.0]; SAMPLES],
+        velocity_world_m_s: (0..SAMPLES).map(|i| [-t(i).sin(), t(i).cos(), 0.0]).collect(),
+        reference_position_world_m: (0..SAMPLES).map(|i| [t(i).cos(), t(i).sin(), 1.0]).collect(),
+        rates_true_body_rad_s: (0..SAMPLES).map(|i| [0.1 * t(i).sin(), 0.0, 0.0]).collect(),
+        gyro_body_rad_s: gyro,
+        specific_force_true_body_m_s2: vec![[0.0, 0.0, 9.81]; SAMPLES],
+        accel_body_m_s2: vec![[0.0, 0.0, 9.8]; SAMPLES],
+        inputs_commanded: vec![[2.45, 0.0, 0.0, 0.0]; SAMPLES],
+        inputs_applied: vec![[2.45, 0.0, 0.0, 0.0]; SAMPLES],
+        rotor_speeds_rad_s: vec![[450.0; 4]; SAMPLES],
+        truth_params: vec![[4.0, 7.576, -0.848, 7.576, 0.848, 16.39, 0.0]; SAMPLES],
+        estimators: vec![estimator("adaptive", 0), estimator("rls", RLS_LATE)],
+    }
+}
+
+/// A fresh, empty directory under the system temp dir.
+fn unique_dir(tag: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos();
+    let dir = std::env::temp_dir().join(format!("quadest-recording-{tag}-{}-{nanos}", std::process::id()));
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn dir_entries(dir: &Path) -> BTreeSet<String> {
+    fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect()
+}
+
+/// Everything in one `.rrd` file, split by store kind.
+#[derive(Default)]
+struct Readback {
+    recording_ids: BTreeSet<String>,
+    application_ids: BTreeSet<String>,
+    /// Distinct blueprint store ids (a store announces itself more than once).
+    blueprint_stores: BTreeSet<String>,
+    activations: usize,
+    recording: Vec<Chunk>,
+    blueprint: Vec<Chunk>,
+}
+
+fn read(path: &Path) -> Readback {
+    let mut out = Readback::default();
+    let reader = BufReader::new(fs::File::open(path).unwrap());
+    for msg in DecoderApp::decode_eager(reader).unwrap() {
+        match msg.unwrap() {
+            LogMsg::SetStoreInfo(info) => match info.info.store_id.kind() {
+                StoreKind::Recording => {
+                    out.recording_ids.insert(info.info.store_id.recording_id().to_string());
+                    out.application_ids.insert(info.info.store_id.application_id().to_string());
+                }
+                StoreKind::Blueprint => {
+                    out.blueprint_stores.insert(info.info.store_id.recording_id().to_string());
+                }
+            },
+            LogMsg::ArrowMsg(store_id, arrow) => {
+                let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+                match store_id.kind() {
+                    StoreKind::Recording => out.recording.push(chunk),
+                    StoreKind::Blueprint => out.blueprint.push(chunk),
+                }
+            }
+            LogMsg::BlueprintActivationCommand(_) => out.activations += 1,
+        }
+    }
+    out
+}
+
+/// Temporal rows carrying `component`, per entity path.
+fn temporal_rows(chunks: &[Chunk], component: ComponentIdentifier) -> BTreeMap<String, usize> {
+    let mut rows = BTreeMap::new();
+    for chunk in chunks.iter().filter(|c| !c.is_static()) {
+        if chunk.components().get_array(component).is_some() {
+            *rows.entry(chunk.entity_path().to_string()).or_default() += chunk.num_rows();
+        }
+    }
+    rows
+}
+
+/// All string values of `component` on `entity`.
+fn strings(chunks: &[Chunk], entity: &str, component: &'static str) -> Vec<String> {
+    chunks
+        .iter()
+        .filter(|c| c.entity_path().to_string() == entity)
+        .filter_map(|c| c.raw_component_array(component.into()))
+        .flat_map(|array| {
+            let array = array.as_any().downcast_ref::<StringArray>().unwrap();
+            (0..array.len()).map(|i| array.value(i).to_owned()).collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn recording_round_trips_series_timeline_properties_and_blueprint() {
+    let dir = unique_dir("readback");
+    let path = dir.join("runs").join("readback.rrd");
+    let written = recording::write_rrd(&path, &trace(), &meta()).unwrap();
+    assert_eq!(written, path);
+    assert_eq!(dir_entries(&dir.join("runs")), BTreeSet::from(["readback.rrd".to_owned()]), "no temporary file left");
+
+    let back = read(&path);
+    assert_eq!(back.recording_ids, BTreeSet::from(["readback-seed-42".to_owned()]));
+    assert_eq!(back.application_ids, BTreeSet::from(["quadest_readback".to_owned()]));
+
+    // Series: every parameter's truth and both estimates; NaN samples are left out of their own series.
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let rows = temporal_rows(&back.recording, scalars);
+    for i in 1..=7 {
+        assert_eq!(rows.get(&format!("/params/a{i}/truth")), Some(&SAMPLES), "a{i} truth");
+        assert_eq!(rows.get(&format!("/params/a{i}/adaptive")), Some(&SAMPLES), "a{i} adaptive");
+        assert_eq!(rows.get(&format!("/params/a{i}/rls")), Some(&(SAMPLES - RLS_LATE)), "a{i} rls");
+        assert_eq!(rows.get(&format!("/params/a{i}/rls/error")), Some(&(SAMPLES - RLS_LATE)), "a{i} rls error");
+    }
+    for estimator in ["adaptive", "rls"] {
+        for block in ["a1", "a2_a3", "a4_a5", "a6_a7"] {
+            let entity = format!("/excitation/{estimator}/{block}/lambda_min");
+            assert_eq!(rows.get(&entity), Some(&SAMPLES), "{entity}");
+        }
+    }
+    for axis in ["x", "y", "z"] {
+        assert_eq!(rows.get(&format!("/sensors/gyro/{axis}")), Some(&(SAMPLES - 1)), "gyro {axis}");
+        assert_eq!(rows.get(&format!("/truth/rates/{axis}")), Some(&SAMPLES));
+        assert_eq!(rows.get(&format!("/sensors/accel/{axis}")), Some(&SAMPLES));
+        assert_eq!(rows.get(&format!("/truth/specific_force/{axis}")), Some(&SAMPLES));
+    }
+    for k in 1..=4 {
+        assert_eq!(rows.get(&format!("/inputs/commanded/U{k}")), Some(&SAMPLES));
+        assert_eq!(rows.get(&format!("/inputs/applied/U{k}")), Some(&SAMPLES));
+        assert_eq!(rows.get(&format!("/motors/{k}/speed")), Some(&SAMPLES));
+    }
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    assert_eq!(temporal_rows(&back.recording, translation).get("/world/vehicle"), Some(&SAMPLES), "vehicle pose");
+    for entity in ["/world/trajectory", "/world/reference", "/world/vehicle/arms"] {
+        assert!(back.recording.iter().any(|c| c.is_static() && c.entity_path().to_string() == entity), "{entity}");
+    }
+
+    // Timeline: `sim_time` (a duration) on every temporal chunk, nothing else; samples at the trace's times.
+    let mut sim_time_ns = BTreeSet::new();
+    for chunk in back.recording.iter().filter(|c| !c.is_static()) {
+        let names: Vec<String> = chunk.timelines().keys().map(|n| n.to_string()).collect();
+        assert_eq!(names, ["sim_time"], "timelines of {}", chunk.entity_path());
+        let column = &chunk.timelines()[&"sim_time".into()];
+        assert_eq!(column.timeline().typ(), TimeType::DurationNs);
+        sim_time_ns.extend(column.times_raw().iter().copied());
+    }
+    assert_eq!(sim_time_ns.len(), SAMPLES);
+    assert_eq!(sim_time_ns.first(), Some(&0));
+    assert_eq!(sim_time_ns.last(), Some(&((SAMPLES as i64 - 1) * 10_000_000)));
+
+    // Properties: scenario text, name, seed; run outcome.
+    assert_eq!(strings(&back.recording, "/__properties/scenario", "yaml"), [YAML]);
+    assert_eq!(strings(&back.recording, "/__properties/scenario", "name"), ["readback"]);
+    assert_eq!(strings(&back.recording, "/__properties/run", "outcome"), ["completed"]);
+    let seeds: Vec<u64> = back
+        .recording
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/__properties/scenario")
+        .filter_map(|c| c.raw_component_array("seed".into()))
+        .flat_map(|a| a.as_any().downcast_ref::<UInt64Array>().unwrap().values().to_vec())
+        .collect();
+    assert_eq!(seeds, [42]);
+    assert!(back.recording.iter().filter(|c| c.entity_path().is_property()).all(Chunk::is_static));
+
+    // Blueprint: its own store in the same file, activated, with one plot per parameter showing truth and estimates.
+    assert_eq!(back.blueprint_stores.len(), 1, "one blueprint store");
+    assert!(back.activations >= 1, "blueprint activation command");
+    let mut views: BTreeMap<String, (String, String)> = BTreeMap::new(); // entity -> (class, name)
+    for chunk in &back.blueprint {
+        let entity = chunk.entity_path().to_string();
+        let class = strings(std::slice::from_ref(chunk), &entity, "ViewBlueprint:class_identifier");
+        let name = strings(std::slice::from_ref(chunk), &entity, "ViewBlueprint:display_name");
+        if let (Some(class), Some(name)) = (class.first(), name.first()) {
+            views.insert(entity, (class.clone(), name.clone()));
+        }
+    }
+    assert_eq!(views.values().filter(|(class, _)| class == "3D").count(), 1, "one 3D view: {views:?}");
+    for i in 1..=7 {
+        let param = format!("a{i}");
+        let (entity, _) = views
+            .iter()
+            .find(|(_, (class, name))| class == "TimeSeries" && *name == param)
+            .unwrap_or_else(|| panic!("no time-series view {param}: {views:?}"));
+        let queries = strings(&back.blueprint, &format!("{entity}/ViewContents"), "ViewContents:query");
+        for series in ["truth", "adaptive", "rls"] {
+            let query = format!("+ /params/{param}/{series}");
+            assert!(queries.contains(&query), "view {param} lacks {query}: {queries:?}");
+        }
+    }
+    assert!(back.blueprint.iter().any(|c| c.entity_path().to_string() == "/viewport"), "viewport");
+
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn failed_write_names_the_path_and_leaves_no_file() {
+    let dir = unique_dir("failed");
+    fs::write(dir.join("blocker"), b"not a directory").unwrap();
+
+    // The parent "directory" is a file.
+    let path = dir.join("blocker").join("run.rrd");
+    let err = recording::write_rrd(&path, &trace(), &meta()).unwrap_err();
+    assert!(matches!(err, RecordingError::CreateDir { .. }), "{err:?}");
+    assert!(err.to_string().contains(&dir.join("blocker").display().to_string()), "{err}");
+
+    // The final name is taken by a directory: the complete temporary file cannot be renamed and must go.
+    fs::create_dir(dir.join("taken.rrd")).unwrap();
+    fs::write(dir.join("taken.rrd").join("keep"), b"").unwrap();
+    let path = dir.join("taken.rrd");
+    let err = recording::write_rrd(&path, &trace(), &meta()).unwrap_err();
+    assert!(matches!(err, RecordingError::Rename { .. }), "{err:?}");
+    assert!(err.to_string().contains(&path.display().to_string()), "{err}");
+
+    assert_eq!(dir_entries(&dir), BTreeSet::from(["blocker".to_owned(), "taken.rrd".to_owned()]), "no temp file");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn inconsistent_trace_is_rejected_before_touching_the_disk() {
+    let dir = unique_dir("inconsistent");
+    let mut bad = trace();
+    bad.estimators[1].estimates.pop();
+    let path = dir.join("sub").join("bad.rrd");
+    let err = recording::write_rrd(&path, &bad, &meta()).unwrap_err();
+    assert!(err.to_string().contains("estimators[rls].estimates"), "{err}");
+    assert!(err.to_string().contains(&path.display().to_string()), "{err}");
+    assert!(dir_entries(&dir).is_empty(), "nothing created");
+
+    let mut twice = trace();
+    twice.estimators[1].name = "adaptive".to_owned();
+    let err = recording::record(&rerun::RecordingStream::disabled(), &twice, &meta()).unwrap_err();
+    assert!(matches!(err, RecordingError::EstimatorName { .. }), "{err:?}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn disabled_stream_is_a_no_op() {
+    let rec = rerun::RecordingStream::disabled();
+    recording::record(&rec, &trace(), &meta()).unwrap();
+    recording::record(&rec, &Trace::default(), &RecordingMeta::default()).unwrap();
+}
+
+#[test]
+fn empty_trace_still_writes_properties_and_blueprint() {
+    let dir = unique_dir("empty");
+    let path = recording::write_rrd(&dir.join("empty.rrd"), &Trace::default(), &meta()).unwrap();
+    let back = read(&path);
+    assert_eq!(strings(&back.recording, "/__properties/scenario", "yaml"), [YAML]);
+    assert_eq!(back.blueprint_stores.len(), 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
