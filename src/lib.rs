@@ -1,1 +1,17 @@
-//! quadest
+//! quadest: a testbench for online parameter estimation of quadrotors.
+//!
+//! A rapier quadrotor ([`quadest_sim`]) flies a YAML [`scenario`] in closed loop; simulated sensors feed the online
+//! estimators of [`quadest_estimator`]; ground truth and estimates are recorded ([`trace`], [`recording`]) and
+//! judged against the scenario's expectations ([`summary`]).
+
+#![allow(
+    rustdoc::broken_intra_doc_links,
+    reason = "units are written in brackets ([s], [m/s]); these doc comments also become JSON-Schema descriptions, where escapes would show"
+)]
+
+pub mod recording;
+pub mod runner;
+pub mod scenario;
+pub mod sensors;
+pub mod summary;
+pub mod trace;

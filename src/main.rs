@@ -1,1 +1,342 @@
-fn main() {}
+//! `quadest`: fly scenarios, check them in CI, characterise sensors.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use quadest::runner::{self, RunOptions, RunResult};
+use quadest::scenario::{Scenario, ScenarioError};
+use quadest::summary;
+
+/// Exit code: every expectation holds.
+const EXIT_OK: u8 = 0;
+/// Exit code: an expectation failed, or the vehicle crashed or diverged.
+const EXIT_FAILED: u8 = 1;
+/// Exit code: invalid input or usage.
+const EXIT_INVALID: u8 = 2;
+
+#[derive(Parser)]
+#[command(name = "quadest", version, about = "Testbench for online parameter estimation of quadrotors")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fly one scenario (default: the built-in paper simulation), print the summary, write a recording.
+    Run {
+        /// Scenario file (YAML). Without it, the built-in `paper-simulation` scenario.
+        scenario: Option<PathBuf>,
+        /// Recording to write (default `recordings/<name>.rrd`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not write a recording.
+        #[arg(long)]
+        no_record: bool,
+    },
+    /// Parse and validate scenario files without flying them.
+    Validate {
+        /// Scenario files.
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+    },
+    /// Fly every scenario (`*.yaml`) of a folder headless and report pass/fail, optionally as JUnit XML.
+    Check {
+        /// Folder of scenario files. Default `scenarios`.
+        #[arg(default_value = "scenarios")]
+        dir: PathBuf,
+        /// Write a JUnit XML report here (one test case per scenario).
+        #[arg(long)]
+        junit: Option<PathBuf>,
+    },
+    /// Record an MPU-6050 on a vehicle sitting still on the ground and write its samples as CSV (for Allan
+    /// deviation or PSD comparisons with a real IMU).
+    Imu {
+        /// Preset: `datasheet` (typical figures, every effect on) or `ideal` (truth).
+        #[arg(long, default_value = "datasheet")]
+        preset: ImuPreset,
+        /// DLPF_CFG register value, 0–6.
+        #[arg(long)]
+        dlpf_cfg: Option<u8>,
+        /// SMPLRT_DIV register value.
+        #[arg(long)]
+        smplrt_div: Option<u8>,
+        /// Gyro full scale [°/s]: 250, 500, 1000 or 2000.
+        #[arg(long)]
+        gyro_range_dps: Option<u32>,
+        /// Accelerometer full scale [g]: 2, 4, 8 or 16.
+        #[arg(long)]
+        accel_range_g: Option<u32>,
+        /// Recording length [s].
+        #[arg(long)]
+        duration_s: f64,
+        /// Output CSV file.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Seed (draws the unit's per-unit errors and its noise).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Physics rate driving the model [Hz]; 8000 lets DLPF_CFG 0 run at its 8 kHz gyro rate.
+        #[arg(long, default_value_t = 8000.0)]
+        physics_rate_hz: f64,
+    },
+    /// Print the JSON Schema of the scenario format.
+    Schema,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ImuPreset {
+    Datasheet,
+    Ideal,
+}
+
+/// An error that maps to exit code 2 (bad input) rather than 1.
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+struct InvalidInput(#[from] ScenarioError);
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { EXIT_INVALID } else { EXIT_OK });
+        }
+    };
+    match dispatch(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if e.downcast_ref::<InvalidInput>().is_some() || e.downcast_ref::<UsageError>().is_some() {
+                ExitCode::from(EXIT_INVALID)
+            } else {
+                ExitCode::from(EXIT_FAILED)
+            }
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<u8> {
+    match cli.command {
+        Command::Run { scenario, out, no_record } => cmd_run(scenario.as_deref(), out, no_record),
+        Command::Validate { scenarios } => cmd_validate(&scenarios),
+        Command::Check { dir, junit } => cmd_check(&dir, junit.as_deref()),
+        Command::Imu {
+            preset,
+            dlpf_cfg,
+            smplrt_div,
+            gyro_range_dps,
+            accel_range_g,
+            duration_s,
+            csv,
+            seed,
+            physics_rate_hz,
+        } => {
+            let mut config = match preset {
+                ImuPreset::Datasheet => quadest_sim::mpu6050::Mpu6050Config::datasheet(),
+                ImuPreset::Ideal => quadest_sim::mpu6050::Mpu6050Config::ideal(),
+            };
+            if let Some(v) = dlpf_cfg {
+                config = config.with_dlpf_cfg(v);
+            }
+            if let Some(v) = smplrt_div {
+                config = config.with_smplrt_div(v);
+            }
+            if let Some(v) = gyro_range_dps {
+                config = config.with_gyro_range_dps(v);
+            }
+            if let Some(v) = accel_range_g {
+                config = config.with_accel_range_g(v);
+            }
+            cmd_imu(&config, duration_s, &csv, seed, physics_rate_hz)
+        }
+        Command::Schema => {
+            println!("{}", serde_json::to_string_pretty(&Scenario::json_schema())?);
+            Ok(EXIT_OK)
+        }
+    }
+}
+
+fn load(path: Option<&Path>) -> Result<(Scenario, String)> {
+    match path {
+        Some(p) => Ok(Scenario::from_file(p).map_err(InvalidInput)?),
+        None => Ok((
+            Scenario::builtin_default().map_err(InvalidInput)?,
+            quadest::scenario::DEFAULT_SCENARIO_YAML.to_owned(),
+        )),
+    }
+}
+
+/// Flies a validated scenario and judges it: the result, the verdicts, and whether it passed.
+fn fly(scenario: &Scenario, record: bool) -> Result<(RunResult, Vec<summary::Verdict>, bool)> {
+    let result = runner::run(scenario, RunOptions { run_seed: scenario.seed, record, capture_log: false })
+        .with_context(|| format!("running scenario {}", scenario.name))?;
+    let verdicts = summary::evaluate(scenario, &result);
+    let passed = result.outcome == runner::Outcome::Completed && verdicts.iter().all(|v| v.passed);
+    Ok((result, verdicts, passed))
+}
+
+fn cmd_run(path: Option<&Path>, out: Option<PathBuf>, no_record: bool) -> Result<u8> {
+    let (scenario, text) = load(path)?;
+    let (result, verdicts, passed) = fly(&scenario, !no_record)?;
+    print!("{}", summary::render(&scenario, &result, &verdicts));
+    if !no_record {
+        let target = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", scenario.name)));
+        let written = write_recording(&scenario, &text, &result, &target)?;
+        println!("recording: {}", written.display());
+    }
+    Ok(if passed { EXIT_OK } else { EXIT_FAILED })
+}
+
+fn write_recording(scenario: &Scenario, text: &str, result: &RunResult, target: &Path) -> Result<PathBuf> {
+    let meta = quadest::trace::RecordingMeta {
+        scenario_name: scenario.name.clone(),
+        scenario_yaml: text.to_owned(),
+        seed: scenario.seed,
+        outcome: result.outcome.to_string(),
+        rotor_positions_body_m: result.rotor_positions_body_m,
+        arm_length_m: scenario.vehicle.arm_length_m,
+    };
+    quadest::recording::write_rrd(target, &result.trace, &meta)
+        .with_context(|| format!("writing recording {}", target.display()))
+}
+
+fn cmd_validate(paths: &[PathBuf]) -> Result<u8> {
+    let mut bad = 0;
+    for p in paths {
+        match Scenario::from_file(p) {
+            Ok((s, _)) => println!("ok {} ({})", p.display(), s.name),
+            Err(e) => {
+                eprintln!("invalid {e}");
+                bad += 1;
+            }
+        }
+    }
+    Ok(if bad > 0 { EXIT_INVALID } else { EXIT_OK })
+}
+
+/// Scenario files (`*.yaml`, `*.yml`) of `dir`, sorted by name.
+fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|source| InvalidInput(ScenarioError::Read { path: dir.display().to_string(), source }))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn cmd_check(dir: &Path, junit: Option<&Path>) -> Result<u8> {
+    use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+    let files = scenario_files(dir)?;
+    let mut suite = TestSuite::new(format!("quadest check {}", dir.display()));
+    let (mut failed, mut invalid) = (0_usize, 0_usize);
+    for file in &files {
+        let started = std::time::Instant::now();
+        let case_name = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let mut case = match Scenario::from_file(file) {
+            Err(e) => {
+                invalid += 1;
+                println!("INVALID {}: {e}", file.display());
+                let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
+                status.set_message(e.to_string()).set_type("invalid scenario");
+                TestCase::new(case_name, status)
+            }
+            Ok((scenario, _)) => match fly(&scenario, false) {
+                Err(e) => {
+                    invalid += 1;
+                    println!("ERROR {}: {e:#}", file.display());
+                    let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
+                    status.set_message(format!("{e:#}")).set_type("run error");
+                    TestCase::new(case_name, status)
+                }
+                Ok((result, verdicts, passed)) => {
+                    let text = summary::render(&scenario, &result, &verdicts);
+                    println!("{} {} ({})", if passed { "PASS" } else { "FAIL" }, file.display(), result.outcome);
+                    let status = if passed {
+                        TestCaseStatus::success()
+                    } else {
+                        failed += 1;
+                        let reasons: Vec<String> = std::iter::once(&result.outcome)
+                            .filter(|o| **o != runner::Outcome::Completed)
+                            .map(|o| o.to_string())
+                            .chain(verdicts.iter().filter(|v| !v.passed).map(|v| v.message.clone()))
+                            .collect();
+                        let mut status = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                        status.set_message(reasons.join("; ")).set_type("expectation failed");
+                        status
+                    };
+                    let mut case = TestCase::new(case_name, status);
+                    case.set_system_out(text);
+                    case
+                }
+            },
+        };
+        case.set_classname("quadest.scenarios").set_time(started.elapsed());
+        suite.add_test_case(case);
+    }
+    println!(
+        "{} scenarios: {} passed, {} failed, {} invalid",
+        files.len(),
+        files.len() - failed - invalid,
+        failed,
+        invalid
+    );
+    if let Some(path) = junit {
+        let mut report = Report::new("quadest");
+        report.add_test_suite(suite);
+        let xml = report.to_string().context("serialising the JUnit report")?;
+        std::fs::write(path, xml).with_context(|| format!("writing JUnit report {}", path.display()))?;
+        println!("junit: {}", path.display());
+    }
+    Ok(if invalid > 0 {
+        EXIT_INVALID
+    } else if failed > 0 {
+        EXIT_FAILED
+    } else {
+        EXIT_OK
+    })
+}
+
+/// A bad command-line value (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct UsageError(String);
+
+fn cmd_imu(
+    config: &quadest_sim::mpu6050::Mpu6050Config,
+    duration_s: f64,
+    csv_path: &Path,
+    seed: u64,
+    physics_rate_hz: f64,
+) -> Result<u8> {
+    let g = quadest_sim::mpu6050::STANDARD_GRAVITY_M_S2;
+    let samples = quadest_sim::mpu6050::record_at_rest(config, duration_s, physics_rate_hz, seed, g)
+        .map_err(|e| UsageError(format!("invalid IMU settings: {e}")))?;
+    let sensor_from_body = config.sensor_from_body();
+    let tmp = csv_path.with_extension("csv.partial");
+    let mut writer = csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    writer.write_record([
+        "t_s",
+        "gyro_x_rad_s",
+        "gyro_y_rad_s",
+        "gyro_z_rad_s",
+        "accel_x_m_s2",
+        "accel_y_m_s2",
+        "accel_z_m_s2",
+    ])?;
+    for s in &samples {
+        let w = s.gyro_body_rad_s(&sensor_from_body);
+        let a = s.accel_body_m_s2(&sensor_from_body);
+        let row = [s.time_s, w.x, w.y, w.z, a.x, a.y, a.z].map(|v| format!("{v:.9e}"));
+        writer.write_record(&row)?;
+    }
+    writer.flush()?;
+    drop(writer);
+    std::fs::rename(&tmp, csv_path).with_context(|| format!("writing {}", csv_path.display()))?;
+    println!("{} samples ({:.1} Hz) written to {}", samples.len(), config.sample_rate_hz(), csv_path.display());
+    Ok(EXIT_OK)
+}

@@ -39,9 +39,10 @@ pub struct ControllerConfig {
     pub integral_zone_m: f64,
     /// Bound on the integral term's acceleration [m/s²] (anti-windup). Default 3.
     pub integral_limit_m_s2: f64,
-    /// Attitude gain per body axis [1/s] (rate command per radian of attitude error). Default `[6, 6, 4]`.
+    /// Attitude gain per body axis [1/s] (rate command per radian of attitude error). Default `[6, 6, 1.5]`: yaw is
+    /// slow because rotor drag torque gives little yaw authority (≈0.65 rad/s² for the Table 1 vehicle).
     pub attitude_gain_per_s: [f64; 3],
-    /// Rate-loop gain per body axis [1/s]. Default `[18, 18, 12]`.
+    /// Rate-loop gain per body axis [1/s]. Default `[18, 18, 5]`.
     pub rate_gain_per_s: [f64; 3],
     /// Largest tilt the position loop may command [deg]. Default 35.
     pub max_tilt_deg: f64,
@@ -59,8 +60,8 @@ impl Default for ControllerConfig {
             integral_gain_per_s3: [0.0, 0.0, 4.0],
             integral_zone_m: 0.25,
             integral_limit_m_s2: 3.0,
-            attitude_gain_per_s: [6.0, 6.0, 4.0],
-            rate_gain_per_s: [18.0, 18.0, 12.0],
+            attitude_gain_per_s: [6.0, 6.0, 1.5],
+            rate_gain_per_s: [18.0, 18.0, 5.0],
             max_tilt_deg: 35.0,
             max_rate_deg_s: 200.0,
         }

@@ -13,15 +13,15 @@
 )]
 
 pub mod attitude_filter;
+pub mod controller;
 pub mod convert;
 pub mod mocap;
 pub mod mpu6050;
+pub mod rig;
 pub mod rng;
+pub mod rotor;
 pub mod signals;
 pub mod state;
 pub mod trajectory;
 pub mod vehicle;
 pub mod world;
-pub mod rotor;
-pub mod controller;
-pub mod rig;

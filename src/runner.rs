@@ -1,0 +1,491 @@
+//! The closed-loop runner: flies one scenario and feeds its estimators.
+//!
+//! Per physics step: apply due events → sample the reference → controller (on truth or sensors) plus injected
+//! excitation → rotors → physics step → sensors → (at each estimator's rate, while airborne) estimator updates →
+//! (at the recording rate) one trace sample → crash checks. A crash or a non-finite state ends the flight with
+//! outcome `crashed` or `diverged`; everything recorded up to then is kept.
+
+use nalgebra::{Vector3, Vector4};
+use quadest_estimator::{Estimator, Inputs, Sample};
+use quadest_sim::controller::{NavState, Setpoint, steps_per_tick};
+use quadest_sim::rig::{Rig, RigConfig, nav_from_truth};
+use quadest_sim::trajectory::Reference;
+use quadest_sim::vehicle::VehicleParams;
+use quadest_sim::world::{InitialState, World, WorldConfig};
+
+use crate::scenario::{AttitudeSource, EventSpec, Feedback, InputSource, Scenario};
+use crate::sensors::SensorSuite;
+use crate::trace::{EstimatorTrace, Trace};
+
+/// How a flight ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Flew the whole duration.
+    Completed,
+    /// Hit the ground too hard or flipped.
+    Crashed {
+        /// When [s].
+        time_s: f64,
+        /// What happened.
+        reason: String,
+    },
+    /// The state became non-finite or left the arena.
+    Diverged {
+        /// When [s].
+        time_s: f64,
+        /// What happened.
+        reason: String,
+    },
+}
+
+impl Outcome {
+    /// `completed`, `crashed` or `diverged`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::Crashed { .. } => "crashed",
+            Outcome::Diverged { .. } => "diverged",
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Outcome::Completed => write!(f, "completed"),
+            Outcome::Crashed { time_s, reason } => write!(f, "crashed at t = {time_s:.3} s: {reason}"),
+            Outcome::Diverged { time_s, reason } => write!(f, "diverged at t = {time_s:.3} s: {reason}"),
+        }
+    }
+}
+
+/// Why a scenario could not be run at all (as opposed to a flight that crashed).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Building the simulation failed (the scenario was not validated, or an event made the vehicle impossible).
+    #[error("cannot build the simulation: {0}")]
+    Build(String),
+    /// A flight log was asked for but the estimators do not all see the same samples.
+    #[error("a flight log needs every estimator to share rate_hz, inputs and attitude ({0})")]
+    LogNeedsCommonSamples(String),
+}
+
+/// Estimates at one estimator tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatePoint {
+    /// Time [s].
+    pub time_s: f64,
+    /// Estimate a1…a7.
+    pub estimate: [f64; 7],
+    /// Truth a1…a7 at that time.
+    pub truth: [f64; 7],
+}
+
+/// Everything one estimator did over a flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatorRun {
+    /// Name from the scenario.
+    pub name: String,
+    /// Law name.
+    pub law: String,
+    /// Estimates at every tick while airborne.
+    pub history: Vec<EstimatePoint>,
+    /// Final λmin per block.
+    pub lambda_min: [f64; 4],
+    /// When each block first exceeded its threshold [s].
+    pub first_excited_s: [Option<f64>; 4],
+    /// True when the estimate became non-finite (the estimator diverged); updates stopped there.
+    pub diverged: bool,
+}
+
+/// Tracking and actuation figures of a flight.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlightStats {
+    /// Flown duration [s].
+    pub duration_s: f64,
+    /// RMS position error against the reference [m].
+    pub rms_tracking_error_m: f64,
+    /// Largest position error [m].
+    pub max_tracking_error_m: f64,
+    /// Time spent with any mixer saturation [s].
+    pub saturation_s: f64,
+    /// Of which with the yaw torque reduced [s].
+    pub saturation_yaw_s: f64,
+    /// Of which with the roll/pitch torques reduced [s].
+    pub saturation_roll_pitch_s: f64,
+    /// Of which with the collective thrust clamped [s].
+    pub saturation_collective_s: f64,
+    /// Peak speed [m/s].
+    pub peak_speed_m_s: f64,
+}
+
+/// Result of one run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// How the flight ended.
+    pub outcome: Outcome,
+    /// Flight figures.
+    pub stats: FlightStats,
+    /// One entry per estimator, in scenario order.
+    pub estimators: Vec<EstimatorRun>,
+    /// Recorded signals.
+    pub trace: Trace,
+    /// Rotor positions of the vehicle (body frame) [m].
+    pub rotor_positions_body_m: [[f64; 3]; 4],
+    /// Samples fed to the estimators, when [`RunOptions::capture_log`] was set.
+    pub log: Vec<LogRow>,
+}
+
+struct EstimatorSlot {
+    estimator: Estimator,
+    divider: u64,
+    inputs: InputSource,
+    attitude: AttitudeSource,
+    run: EstimatorRun,
+}
+
+fn build(message: impl std::fmt::Display) -> RunError {
+    RunError::Build(message.to_string())
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunOptions {
+    /// Seed of the run's random streams (the scenario seed for a single run).
+    pub run_seed: u64,
+    /// Fill the trace (false: leave it empty, for Monte Carlo and benchmarks).
+    pub record: bool,
+    /// Keep every sample fed to the estimators ([`RunResult::log`]), for flight-log export. Needs every estimator
+    /// to share one rate and one input and attitude source (they then see identical samples).
+    pub capture_log: bool,
+}
+
+/// One estimator sample as fed, with what the simulator knew at that instant (for flight-log export).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRow {
+    /// The sample every estimator was fed.
+    pub sample: Sample,
+    /// Mocap position [m], world frame.
+    pub position_world_m: Vector3<f64>,
+    /// Truth a1…a7.
+    pub truth: [f64; 7],
+    /// Each estimator's estimate after this sample (scenario order; NaN once diverged).
+    pub estimates: Vec<[f64; 7]>,
+}
+
+/// Flies `scenario` (already validated) once.
+pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunError> {
+    let physics_rate_hz = scenario.physics.rate_hz;
+    let dt = 1.0 / physics_rate_hz;
+    let g = scenario.physics.gravity_m_s2;
+    let mut world = World::new(WorldConfig {
+        dt_s: dt,
+        gravity_m_s2: g,
+        ground: true,
+        solver_iterations: scenario.physics.solver_iterations,
+        ..WorldConfig::default()
+    })
+    .map_err(build)?;
+    let mut vehicle = scenario.vehicle.clone();
+    let [x0, y0, z0] = scenario.initial.position_m;
+    let z_start = if scenario.initial.in_air { z0 } else { vehicle.landing_gear_height_m };
+    let initial = InitialState {
+        world_from_body: nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, scenario.initial.yaw_rad),
+        ..InitialState::at_rest(Vector3::new(x0, y0, z_start))
+    };
+    let rig_config = RigConfig {
+        vehicle: vehicle.clone(),
+        rotors: scenario.rotors.clone(),
+        controller: scenario.controller.gains.clone(),
+        controller_params: vehicle.model_params(),
+        initial,
+        start_in_hover: scenario.initial.in_air,
+    };
+    let mut rig = Rig::new(&mut world, &rig_config, Vector3::zeros()).map_err(build)?;
+    let id = rig.id();
+    let reference = match &scenario.excitation.reference {
+        Some(config) => Reference::new(config).map_err(build)?,
+        None => Reference::hover(
+            Vector3::new(x0, y0, z0.max(vehicle.landing_gear_height_m + 0.5)),
+            scenario.initial.yaw_rad,
+        ),
+    };
+    let signals = quadest_sim::signals::SignalSet::new(
+        &scenario.excitation.signals,
+        scenario.controller.gains.rate_loop_hz,
+        options.run_seed,
+    )
+    .map_err(build)?;
+    let truth0 = *world.state(id).map_err(build)?;
+    let mut sensors =
+        SensorSuite::new(&scenario.sensors, physics_rate_hz, g, options.run_seed, &truth0).map_err(build)?;
+
+    let mut estimators = Vec::with_capacity(scenario.estimators.len());
+    for spec in &scenario.estimators {
+        let config =
+            spec.to_config(physics_rate_hz).map_err(|(f, r)| build(format!("estimator {}: {f}: {r}", spec.name)))?;
+        estimators.push(EstimatorSlot {
+            estimator: Estimator::new(&config).map_err(build)?,
+            divider: steps_per_tick("rate_hz", spec.rate_hz, physics_rate_hz).map_err(build)?,
+            inputs: spec.inputs,
+            attitude: spec.attitude,
+            run: EstimatorRun {
+                name: spec.name.clone(),
+                law: spec.law.name().to_owned(),
+                history: Vec::new(),
+                lambda_min: [0.0; 4],
+                first_excited_s: [None; 4],
+                diverged: false,
+            },
+        });
+    }
+
+    if options.capture_log {
+        if estimators.is_empty() {
+            return Err(RunError::LogNeedsCommonSamples("the scenario has no estimator".into()));
+        }
+        let first = &estimators[0];
+        if let Some(other) = estimators
+            .iter()
+            .find(|e| e.divider != first.divider || e.inputs != first.inputs || e.attitude != first.attitude)
+        {
+            return Err(RunError::LogNeedsCommonSamples(format!("{} differs from {}", other.run.name, first.run.name)));
+        }
+    }
+    let mut log = Vec::new();
+
+    let record_divider =
+        steps_per_tick("recording.rate_hz", scenario.recording.rate_hz, physics_rate_hz).map_err(build)?;
+    let mut trace = Trace::default();
+    if options.record {
+        trace.estimators = estimators
+            .iter()
+            .map(|e| EstimatorTrace { name: e.run.name.clone(), law: e.run.law.clone(), ..Default::default() })
+            .collect();
+    }
+
+    let steps = (scenario.duration_s * physics_rate_hz).round() as u64;
+    let mut events: Vec<(f64, &EventSpec)> = scenario
+        .events
+        .iter()
+        .map(|e| {
+            let t = match e {
+                EventSpec::Payload { time_s, .. }
+                | EventSpec::InertiaChange { time_s, .. }
+                | EventSpec::MotorDegradation { time_s, .. } => *time_s,
+                EventSpec::WindGust { start_s, .. } => *start_s,
+            };
+            (t, e)
+        })
+        .collect();
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut next_event = 0;
+    let mut gusts: Vec<(f64, f64, Vector3<f64>)> = Vec::new();
+
+    let mut stats = FlightStats::default();
+    let mut sq_error_sum = 0.0;
+    let mut outcome = Outcome::Completed;
+    let nominal_mass_kg = scenario.vehicle.mass_kg;
+    let mut steps_done = 0_u64;
+    let mut latest_estimates: Vec<[f64; 7]> = vec![[f64::NAN; 7]; estimators.len()];
+    let mut latest_lambda: Vec<[f64; 4]> = vec![[f64::NAN; 4]; estimators.len()];
+
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        // Events due at or before this step.
+        while next_event < events.len() && events[next_event].0 <= t + 0.5 * dt {
+            match events[next_event].1 {
+                EventSpec::Payload { mass_change_kg, inertia_change_kg_m2, .. } => {
+                    vehicle.mass_kg += mass_change_kg;
+                    for (j, d) in vehicle.inertia_kg_m2.iter_mut().zip(inertia_change_kg_m2) {
+                        *j += d;
+                    }
+                    world.set_params(id, &vehicle).map_err(build)?;
+                }
+                EventSpec::InertiaChange { inertia_kg_m2, .. } => {
+                    vehicle.inertia_kg_m2 = *inertia_kg_m2;
+                    world.set_params(id, &vehicle).map_err(build)?;
+                }
+                EventSpec::MotorDegradation { rotor, efficiency, .. } => {
+                    rig.rotors_mut().set_efficiency(*rotor, *efficiency)
+                }
+                EventSpec::WindGust { start_s, duration_s, force_world_n, .. } => {
+                    gusts.push((*start_s, start_s + duration_s, Vector3::from(*force_world_n)))
+                }
+            }
+            next_event += 1;
+        }
+        let wind: Vector3<f64> = gusts.iter().filter(|(a, b, _)| t >= *a && t < *b).map(|(_, _, f)| f).sum();
+
+        let point = reference.sample(t);
+        let setpoint = Setpoint {
+            position_world_m: point.position_world_m,
+            velocity_world_m_s: point.velocity_world_m_s,
+            acceleration_world_m_s2: point.acceleration_world_m_s2,
+            jerk_world_m_s3: point.jerk_world_m_s3,
+            yaw_rad: point.yaw_rad,
+            yaw_rate_rad_s: point.yaw_rate_rad_s,
+        };
+        let truth_before = *world.state(id).map_err(build)?;
+        let nav = match scenario.controller.feedback {
+            Feedback::Truth => nav_from_truth(&truth_before),
+            Feedback::Sensors => {
+                let m = sensors.latest();
+                NavState {
+                    position_world_m: m.position_world_m,
+                    velocity_world_m_s: m.velocity_world_m_s,
+                    world_from_body: m.mocap_world_from_body,
+                    angular_velocity_body_rad_s: m.gyro_body_rad_s,
+                }
+            }
+        };
+        let injected: Vector4<f64> = signals.value(t);
+        let rig_step = rig.command(&mut world, &nav, &setpoint, &injected, &wind).map_err(build)?;
+        world.step();
+        steps_done = step + 1;
+        let truth = *world.state(id).map_err(build)?;
+        let t_after = truth.time_s;
+        sensors.step(&truth);
+
+        // Flight statistics.
+        let err = (truth.position_world_m - setpoint.position_world_m).norm();
+        sq_error_sum += err * err;
+        stats.max_tracking_error_m = stats.max_tracking_error_m.max(err);
+        stats.peak_speed_m_s = stats.peak_speed_m_s.max(truth.velocity_world_m_s.norm());
+        let saturation = rig_step.rotors.saturation;
+        if saturation.any() {
+            stats.saturation_s += dt;
+        }
+        if saturation.yaw {
+            stats.saturation_yaw_s += dt;
+        }
+        if saturation.roll_pitch {
+            stats.saturation_roll_pitch_s += dt;
+        }
+        if saturation.collective {
+            stats.saturation_collective_s += dt;
+        }
+
+        // Airborne decision, from what the flight controller knows: thrust commanded above half the nominal
+        // weight and the mocap altitude clear of the ground.
+        let m = *sensors.latest();
+        let airborne = m.complete
+            && rig_step.commanded_inputs[0] > 0.5 * nominal_mass_kg * g
+            && m.position_world_m.z > scenario.vehicle.landing_gear_height_m + 0.05;
+
+        let truth_params: [f64; 7] = vehicle.model_params().into();
+        let mut fed: Option<Sample> = None;
+        for (k, slot) in estimators.iter_mut().enumerate() {
+            if !airborne || slot.run.diverged || !steps_done.is_multiple_of(slot.divider) {
+                continue;
+            }
+            let u = match slot.inputs {
+                InputSource::Commanded => rig_step.commanded_inputs,
+                InputSource::Applied => rig_step.rotors.applied_inputs,
+            };
+            let sample = Sample {
+                time_s: t_after,
+                body_rates_rad_s: m.gyro_body_rad_s,
+                world_from_body: match slot.attitude {
+                    AttitudeSource::Mocap => m.mocap_world_from_body,
+                    AttitudeSource::AttitudeFilter => m.filter_world_from_body,
+                },
+                velocity_world_m_s: m.velocity_world_m_s,
+                specific_force_body_m_s2: Some(m.accel_body_m_s2),
+                inputs: Inputs { u1_n: u[0], u2_n: u[1], u3_n: u[2], u4_n_m: u[3] },
+                gravity_m_s2: g,
+            };
+            fed = Some(sample);
+            match slot.estimator.update(&sample) {
+                Ok(d) => {
+                    let estimate: [f64; 7] = d.estimate.into();
+                    if estimate.iter().all(|v| v.is_finite()) {
+                        slot.run.history.push(EstimatePoint { time_s: t_after, estimate, truth: truth_params });
+                        slot.run.lambda_min = d.excitation.lambda_min;
+                        slot.run.first_excited_s = d.excitation.first_excited_s;
+                        latest_estimates[k] = estimate;
+                        latest_lambda[k] = d.excitation.lambda_min;
+                    } else {
+                        slot.run.diverged = true;
+                    }
+                }
+                Err(_) => slot.run.diverged = true,
+            }
+        }
+
+        if options.capture_log
+            && let Some(sample) = fed
+        {
+            let estimates = estimators
+                .iter()
+                .zip(&latest_estimates)
+                .map(|(e, est)| if e.run.diverged { [f64::NAN; 7] } else { *est })
+                .collect();
+            log.push(LogRow { sample, position_world_m: m.position_world_m, truth: truth_params, estimates });
+        }
+
+        if options.record && steps_done.is_multiple_of(record_divider) {
+            let q = truth.world_from_body.quaternion().coords;
+            let out = &rig_step.rotors;
+            trace.time_s.push(t_after);
+            trace.position_world_m.push(truth.position_world_m.into());
+            trace.world_from_body_xyzw.push([q.x, q.y, q.z, q.w]);
+            trace.velocity_world_m_s.push(truth.velocity_world_m_s.into());
+            trace.reference_position_world_m.push(setpoint.position_world_m.into());
+            trace.rates_true_body_rad_s.push(truth.angular_velocity_body_rad_s.into());
+            trace.gyro_body_rad_s.push(m.gyro_body_rad_s.into());
+            trace.specific_force_true_body_m_s2.push(truth.specific_force_body_m_s2(g).into());
+            trace.accel_body_m_s2.push(m.accel_body_m_s2.into());
+            trace.inputs_commanded.push(rig_step.commanded_inputs.into());
+            trace.inputs_applied.push(out.applied_inputs.into());
+            trace.rotor_speeds_rad_s.push(out.speeds_rad_s.into());
+            trace.truth_params.push(truth_params);
+            for (k, et) in trace.estimators.iter_mut().enumerate() {
+                et.estimates.push(latest_estimates[k]);
+                et.lambda_min_blocks.push(latest_lambda[k]);
+                et.active.push(airborne && !estimators[k].run.diverged);
+            }
+        }
+
+        // Crash and divergence checks on the true state.
+        if !truth.is_finite() {
+            outcome = Outcome::Diverged { time_s: t_after, reason: "the vehicle state became non-finite".into() };
+            break;
+        }
+        if truth.position_world_m.norm() > scenario.safety.max_distance_m {
+            outcome = Outcome::Diverged {
+                time_s: t_after,
+                reason: format!("left the {} m arena", scenario.safety.max_distance_m),
+            };
+            break;
+        }
+        let tilt_deg = (truth.world_from_body * Vector3::z()).z.clamp(-1.0, 1.0).acos().to_degrees();
+        if tilt_deg > scenario.safety.max_tilt_deg {
+            outcome = Outcome::Crashed { time_s: t_after, reason: format!("tilted {tilt_deg:.0}° (flipped)") };
+            break;
+        }
+        let gear_clearance_m = truth.position_world_m.z - vehicle.landing_gear_height_m;
+        let impact = -truth_before.velocity_world_m_s.z;
+        if gear_clearance_m < 0.01 && impact > scenario.safety.crash_speed_m_s {
+            outcome = Outcome::Crashed { time_s: t_after, reason: format!("hit the ground at {impact:.2} m/s") };
+            break;
+        }
+    }
+
+    stats.duration_s = steps_done as f64 * dt;
+    stats.rms_tracking_error_m = if steps_done > 0 { (sq_error_sum / steps_done as f64).sqrt() } else { 0.0 };
+    let rotor_positions_body_m = rig.rotors_mut().mixer().rotor_positions_body_m().map(|p| p.into());
+    Ok(RunResult {
+        outcome,
+        stats,
+        estimators: estimators.into_iter().map(|e| e.run).collect(),
+        trace,
+        rotor_positions_body_m,
+        log,
+    })
+}
+
+/// Ground-truth parameters of the scenario's vehicle before any event.
+pub fn initial_truth(vehicle: &VehicleParams) -> [f64; 7] {
+    vehicle.model_params().into()
+}

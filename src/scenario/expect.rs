@@ -1,0 +1,154 @@
+//! The `expect:` section: what must hold for a scenario to pass.
+
+use std::collections::HashSet;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// A model parameter `a1` … `a7`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ParamName {
+    /// a1 = 1/m.
+    A1,
+    /// a2 = l/Jx.
+    A2,
+    /// a3 = (Jy − Jz)/Jx.
+    A3,
+    /// a4 = l/Jy.
+    A4,
+    /// a5 = (Jz − Jx)/Jy.
+    A5,
+    /// a6 = 1/Jz.
+    A6,
+    /// a7 = (Jx − Jy)/Jz.
+    A7,
+}
+
+impl ParamName {
+    /// Index 0–6 in the parameter vector.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    /// `"a1"` … `"a7"`.
+    pub fn label(self) -> &'static str {
+        quadest_sim::vehicle::PARAM_NAMES[self.index()]
+    }
+}
+
+/// Excitation block of P.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum BlockName {
+    /// {a1}: thrust.
+    A1,
+    /// {a2, a3}: roll.
+    A2A3,
+    /// {a4, a5}: pitch.
+    A4A5,
+    /// {a6, a7}: yaw.
+    A6A7,
+}
+
+impl BlockName {
+    /// Block index 0–3.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    /// `"a1"`, `"a2_a3"`, `"a4_a5"`, `"a6_a7"`.
+    pub fn label(self) -> &'static str {
+        ["a1", "a2_a3", "a4_a5", "a6_a7"][self.index()]
+    }
+}
+
+/// One expectation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Expectation {
+    /// The estimate of `param` by `estimator` is within `tolerance_percent` of truth (relative, or absolute
+    /// against `absolute_floor` when truth is near zero) from `by_s` until the end (or `until_s`).
+    Converges {
+        /// Estimator name.
+        estimator: String,
+        /// Parameter.
+        param: ParamName,
+        /// Tolerance [%] of |truth|.
+        tolerance_percent: f64,
+        /// Absolute tolerance used when |truth| · tolerance is smaller than this. Default 0.02.
+        #[serde(default = "default_floor")]
+        absolute_floor: f64,
+        /// Time by which it must hold [s].
+        by_s: f64,
+        /// Time until which it must hold [s]. Default: end of the run.
+        #[serde(default)]
+        until_s: Option<f64>,
+    },
+    /// The final error of `param` by `estimator` is at least `min_percent` of |truth| (shows a bias or a failure).
+    Biased {
+        /// Estimator name.
+        estimator: String,
+        /// Parameter.
+        param: ParamName,
+        /// Minimum final error [%] of |truth|.
+        min_percent: f64,
+    },
+    /// Whether a block of P is excited by the end of the run (λmin above the estimator's threshold at some time).
+    Excitation {
+        /// Estimator name.
+        estimator: String,
+        /// Block.
+        block: BlockName,
+        /// Expected state.
+        excited: bool,
+    },
+    /// The flight ends with outcome `completed` (no crash, no divergence).
+    NoCrash,
+}
+
+fn default_floor() -> f64 {
+    0.02
+}
+
+impl Expectation {
+    /// Checks names and times; errors are `(field, reason)`.
+    pub fn validate(&self, estimators: &HashSet<&str>, duration_s: f64) -> Result<(), (String, String)> {
+        let known = |name: &str| {
+            if estimators.contains(name) {
+                Ok(())
+            } else {
+                let mut list: Vec<_> = estimators.iter().copied().collect();
+                list.sort_unstable();
+                Err(("estimator".to_owned(), format!("no estimator named {name:?} (known: {list:?})")))
+            }
+        };
+        match self {
+            Expectation::Converges { estimator, tolerance_percent, by_s, until_s, absolute_floor, .. } => {
+                known(estimator)?;
+                if !(tolerance_percent.is_finite() && *tolerance_percent > 0.0) {
+                    return Err(("tolerance_percent".into(), format!("must be > 0, got {tolerance_percent}")));
+                }
+                if !(absolute_floor.is_finite() && *absolute_floor >= 0.0) {
+                    return Err(("absolute_floor".into(), format!("must be ≥ 0, got {absolute_floor}")));
+                }
+                if !(by_s.is_finite() && *by_s >= 0.0 && *by_s <= duration_s) {
+                    return Err(("by_s".into(), format!("must be within the run (0–{duration_s} s), got {by_s}")));
+                }
+                if let Some(u) = until_s
+                    && !(u.is_finite() && *u >= *by_s && *u <= duration_s)
+                {
+                    return Err(("until_s".into(), format!("must be in [by_s, duration_s], got {u}")));
+                }
+                Ok(())
+            }
+            Expectation::Biased { estimator, min_percent, .. } => {
+                known(estimator)?;
+                if !(min_percent.is_finite() && *min_percent >= 0.0) {
+                    return Err(("min_percent".into(), format!("must be ≥ 0, got {min_percent}")));
+                }
+                Ok(())
+            }
+            Expectation::Excitation { estimator, .. } => known(estimator),
+            Expectation::NoCrash => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,213 @@
+//! Summaries of a run: per estimator and parameter, truth, final estimate, error, time to reach and stay within
+//! 5 % and 1 %, and each block's excitation; and the verdict of each `expect:` entry.
+
+use std::fmt::Write as _;
+
+use crate::runner::{EstimatorRun, Outcome, RunResult};
+use crate::scenario::{Expectation, Scenario};
+
+/// Relative error of `estimate` against `truth`, with an absolute floor for parameters whose truth is ~0
+/// (a7 of a symmetric vehicle): `|e − t| / max(|t|, floor)`.
+pub fn relative_error(estimate: f64, truth: f64, floor: f64) -> f64 {
+    (estimate - truth).abs() / truth.abs().max(floor)
+}
+
+/// Floor used for relative errors in summaries (so a7 = 0 reads in absolute units).
+pub const SUMMARY_FLOOR: f64 = 1.0;
+
+/// Time from which the error of parameter `i` stays within `tolerance` (relative, floor [`SUMMARY_FLOOR`]) to the
+/// end of the history; `None` when it is outside at the end.
+pub fn time_to_stay_within(run: &EstimatorRun, i: usize, tolerance: f64) -> Option<f64> {
+    let last = run.history.last()?;
+    if relative_error(last.estimate[i], last.truth[i], SUMMARY_FLOOR) > tolerance {
+        return None;
+    }
+    let mut since = run.history.first()?.time_s;
+    for p in &run.history {
+        if relative_error(p.estimate[i], p.truth[i], SUMMARY_FLOOR) > tolerance {
+            since = f64::NAN;
+        } else if since.is_nan() {
+            since = p.time_s;
+        }
+    }
+    Some(since)
+}
+
+/// One row of the summary table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SummaryRow {
+    /// Estimator name.
+    pub estimator: String,
+    /// Parameter `a1`…`a7`.
+    pub param: &'static str,
+    /// Truth at the end.
+    pub truth: f64,
+    /// Final estimate (NaN if the estimator never ran).
+    pub estimate: f64,
+    /// Final error, relative (floor 1 for near-zero truth).
+    pub relative_error: f64,
+    /// Time to reach and stay within 5 % [s].
+    pub t_5_percent_s: Option<f64>,
+    /// Time to reach and stay within 1 % [s].
+    pub t_1_percent_s: Option<f64>,
+}
+
+/// Summary rows for every estimator and parameter.
+pub fn rows(result: &RunResult) -> Vec<SummaryRow> {
+    let mut rows = Vec::new();
+    for run in &result.estimators {
+        for (i, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
+            let (truth, estimate) =
+                run.history.last().map(|p| (p.truth[i], p.estimate[i])).unwrap_or((f64::NAN, f64::NAN));
+            rows.push(SummaryRow {
+                estimator: run.name.clone(),
+                param,
+                truth,
+                estimate,
+                relative_error: relative_error(estimate, truth, SUMMARY_FLOOR),
+                t_5_percent_s: time_to_stay_within(run, i, 0.05),
+                t_1_percent_s: time_to_stay_within(run, i, 0.01),
+            });
+        }
+    }
+    rows
+}
+
+fn fmt_time(t: Option<f64>) -> String {
+    t.map_or_else(|| "never".to_owned(), |t| format!("{t:.2}"))
+}
+
+/// The human-readable summary printed by `quadest run`.
+pub fn render(scenario: &Scenario, result: &RunResult, verdicts: &[Verdict]) -> String {
+    let mut out = String::new();
+    let s = &result.stats;
+    let _ = writeln!(out, "scenario {} (seed {})", scenario.name, scenario.seed);
+    let _ = writeln!(
+        out,
+        "flight: {:.2} s flown, outcome {}, RMS tracking error {:.1} mm (max {:.1} mm), peak speed {:.2} m/s, \
+         mixer saturated {:.3} s (yaw {:.3} s, roll/pitch {:.3} s, collective {:.3} s)",
+        s.duration_s,
+        result.outcome,
+        s.rms_tracking_error_m * 1e3,
+        s.max_tracking_error_m * 1e3,
+        s.peak_speed_m_s,
+        s.saturation_s,
+        s.saturation_yaw_s,
+        s.saturation_roll_pitch_s,
+        s.saturation_collective_s
+    );
+    if !result.estimators.is_empty() {
+        let _ = writeln!(
+            out,
+            "{:<16} {:<5} {:>10} {:>10} {:>9} {:>8} {:>8}",
+            "estimator", "param", "truth", "estimate", "error", "t<5% s", "t<1% s"
+        );
+        for row in rows(result) {
+            let _ = writeln!(
+                out,
+                "{:<16} {:<5} {:>10.4} {:>10.4} {:>8.2}% {:>8} {:>8}",
+                row.estimator,
+                row.param,
+                row.truth,
+                row.estimate,
+                row.relative_error * 100.0,
+                fmt_time(row.t_5_percent_s),
+                fmt_time(row.t_1_percent_s)
+            );
+        }
+        for run in &result.estimators {
+            let blocks: Vec<String> = ["a1", "a2_a3", "a4_a5", "a6_a7"]
+                .iter()
+                .enumerate()
+                .map(|(b, name)| match run.first_excited_s[b] {
+                    Some(t) => format!("{name} excited from {t:.2} s (λmin {:.3e})", run.lambda_min[b]),
+                    None => format!("{name} NOT excited (λmin {:.3e})", run.lambda_min[b]),
+                })
+                .collect();
+            let diverged = if run.diverged { " — DIVERGED" } else { "" };
+            let _ = writeln!(out, "excitation {}: {}{diverged}", run.name, blocks.join("; "));
+        }
+    }
+    for v in verdicts {
+        let _ = writeln!(out, "{} {}", if v.passed { "PASS" } else { "FAIL" }, v.message);
+    }
+    out
+}
+
+/// Verdict of one expectation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Verdict {
+    /// Whether it holds.
+    pub passed: bool,
+    /// What was expected and what was measured.
+    pub message: String,
+}
+
+fn find<'a>(result: &'a RunResult, name: &str) -> Option<&'a EstimatorRun> {
+    result.estimators.iter().find(|e| e.name == name)
+}
+
+/// Evaluates every expectation of `scenario` on `result`.
+pub fn evaluate(scenario: &Scenario, result: &RunResult) -> Vec<Verdict> {
+    scenario.expect.iter().map(|e| evaluate_one(e, scenario, result)).collect()
+}
+
+fn evaluate_one(expectation: &Expectation, scenario: &Scenario, result: &RunResult) -> Verdict {
+    match expectation {
+        Expectation::NoCrash => Verdict {
+            passed: result.outcome == Outcome::Completed,
+            message: format!("no crash: outcome {}", result.outcome),
+        },
+        Expectation::Converges { estimator, param, tolerance_percent, absolute_floor, by_s, until_s } => {
+            let i = param.index();
+            let until = until_s.unwrap_or(scenario.duration_s);
+            let tol = tolerance_percent / 100.0;
+            let label =
+                format!("{estimator} {}: within {tolerance_percent}% from {by_s} s to {until} s", param.label());
+            let Some(run) = find(result, estimator) else {
+                return Verdict { passed: false, message: format!("{label}: estimator missing") };
+            };
+            let window: Vec<_> = run.history.iter().filter(|p| p.time_s >= *by_s && p.time_s <= until + 1e-9).collect();
+            let floor = absolute_floor / tol;
+            let worst = window.iter().map(|p| relative_error(p.estimate[i], p.truth[i], floor)).fold(0.0_f64, f64::max);
+            let covered = run.history.last().is_some_and(|p| p.time_s >= until - 0.05) && !run.diverged;
+            let passed = covered && !window.is_empty() && worst <= tol;
+            let reached = time_to_stay_within(run, i, tol);
+            let message = if !covered {
+                format!("{label}: estimator did not run to {until} s (diverged or vehicle grounded)")
+            } else {
+                format!(
+                    "{label}: worst error in window {:.3}% (stays within from {})",
+                    worst * 100.0,
+                    fmt_time(reached)
+                )
+            };
+            Verdict { passed, message }
+        }
+        Expectation::Biased { estimator, param, min_percent } => {
+            let i = param.index();
+            let label = format!("{estimator} {}: final error at least {min_percent}%", param.label());
+            let Some(last) = find(result, estimator).and_then(|r| r.history.last()) else {
+                return Verdict { passed: false, message: format!("{label}: estimator never ran") };
+            };
+            let err = relative_error(last.estimate[i], last.truth[i], 1e-12) * 100.0;
+            Verdict { passed: err >= *min_percent, message: format!("{label}: final error {err:.2}%") }
+        }
+        Expectation::Excitation { estimator, block, excited } => {
+            let b = block.index();
+            let label = format!("{estimator} block {}: excited = {excited}", block.label());
+            let Some(run) = find(result, estimator) else {
+                return Verdict { passed: false, message: format!("{label}: estimator missing") };
+            };
+            let is = run.first_excited_s[b].is_some();
+            Verdict {
+                passed: is == *excited,
+                message: format!(
+                    "{label}: measured excited = {is} (final λmin {:.3e}{})",
+                    run.lambda_min[b],
+                    run.first_excited_s[b].map(|t| format!(", first above threshold at {t:.2} s")).unwrap_or_default()
+                ),
+            }
+        }
+    }
+}
