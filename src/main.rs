@@ -153,9 +153,19 @@ fn dispatch(cli: Cli) -> Result<u8> {
             cmd_imu(&config, duration_s, &csv, seed, physics_rate_hz)
         }
         Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&Scenario::json_schema())?);
+            emit(&format!("{}\n", serde_json::to_string_pretty(&Scenario::json_schema())?))?;
             Ok(EXIT_OK)
         }
+    }
+}
+
+/// Writes `text` to standard output; a closed pipe (`quadest schema | head`) ends the output quietly instead of
+/// panicking like `print!` does.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
 
@@ -181,7 +191,7 @@ fn fly(scenario: &Scenario, record: bool) -> Result<(RunResult, Vec<summary::Ver
 fn cmd_run(path: Option<&Path>, out: Option<PathBuf>, no_record: bool) -> Result<u8> {
     let (scenario, text) = load(path)?;
     let (result, verdicts, passed) = fly(&scenario, !no_record)?;
-    print!("{}", summary::render(&scenario, &result, &verdicts));
+    emit(&summary::render(&scenario, &result, &verdicts))?;
     if !no_record {
         let target = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", scenario.name)));
         let written = write_recording(&scenario, &text, &result, &target)?;
