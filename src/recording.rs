@@ -210,9 +210,14 @@ pub fn record(rec: &RecordingStream, trace: &Trace, meta: &RecordingMeta) -> Res
 /// [`RecordingError::Record`] wrapping a [`record`] error; otherwise an error naming `path` (and the temporary
 /// file) with the encoding or I/O reason.
 pub fn write_rrd(path: &Path, trace: &Trace, meta: &RecordingMeta) -> Result<PathBuf, RecordingError> {
-    let file_name = path.file_name().ok_or_else(|| RecordingError::NoFileName { path: path.to_path_buf() })?;
     let bytes = encode(path, trace, meta)?;
+    write_atomically(path, &bytes)
+}
 
+/// Writes `bytes` to `path` through a synced temporary file in the same directory and a rename, creating the
+/// directory if needed; a failure leaves neither a partial file nor the temporary one.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<PathBuf, RecordingError> {
+    let file_name = path.file_name().ok_or_else(|| RecordingError::NoFileName { path: path.to_path_buf() })?;
     let dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
@@ -220,7 +225,7 @@ pub fn write_rrd(path: &Path, trace: &Trace, meta: &RecordingMeta) -> Result<Pat
     fs::create_dir_all(dir).map_err(|source| RecordingError::CreateDir { path: dir.to_path_buf(), source })?;
 
     let temp = dir.join(temp_file_name(file_name));
-    if let Err(source) = write_synced(&temp, &bytes) {
+    if let Err(source) = write_synced(&temp, bytes) {
         remove_quietly(&temp);
         return Err(RecordingError::Write { path: path.to_path_buf(), temp, source });
     }

@@ -8,7 +8,9 @@
 use nalgebra::{Vector3, Vector4};
 use quadest_estimator::{Estimator, Inputs, Sample};
 use quadest_sim::controller::{NavState, Setpoint, steps_per_tick};
-use quadest_sim::rig::{Rig, RigConfig, nav_from_truth};
+use quadest_sim::rig::{Rig, RigConfig, RigStep, nav_from_truth};
+use quadest_sim::signals::SignalSet;
+use quadest_sim::state::RigidState;
 use quadest_sim::trajectory::Reference;
 use quadest_sim::vehicle::VehicleParams;
 use quadest_sim::world::{InitialState, World, WorldConfig};
@@ -173,152 +175,210 @@ pub struct LogRow {
     pub estimates: Vec<[f64; 7]>,
 }
 
-/// Flies `scenario` (already validated) once.
-pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunError> {
-    let physics_rate_hz = scenario.physics.rate_hz;
-    let dt = 1.0 / physics_rate_hz;
-    let g = scenario.physics.gravity_m_s2;
-    let mut world = World::new(WorldConfig {
-        dt_s: dt,
-        gravity_m_s2: g,
+/// Physics settings that flights sharing one world must agree on.
+fn world_config(scenario: &Scenario) -> WorldConfig {
+    WorldConfig {
+        dt_s: 1.0 / scenario.physics.rate_hz,
+        gravity_m_s2: scenario.physics.gravity_m_s2,
         ground: true,
         solver_iterations: scenario.physics.solver_iterations,
         ..WorldConfig::default()
-    })
-    .map_err(build)?;
-    let mut vehicle = scenario.vehicle.clone();
-    let [x0, y0, z0] = scenario.initial.position_m;
-    let z_start = if scenario.initial.in_air { z0 } else { vehicle.landing_gear_height_m };
-    let initial = InitialState {
-        world_from_body: nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, scenario.initial.yaw_rad),
-        ..InitialState::at_rest(Vector3::new(x0, y0, z_start))
-    };
-    let rig_config = RigConfig {
-        vehicle: vehicle.clone(),
-        rotors: scenario.rotors.clone(),
-        controller: scenario.controller.gains.clone(),
-        controller_params: vehicle.model_params(),
-        initial,
-        start_in_hover: scenario.initial.in_air,
-    };
-    let mut rig = Rig::new(&mut world, &rig_config, Vector3::zeros()).map_err(build)?;
-    let id = rig.id();
-    let reference = match &scenario.excitation.reference {
-        Some(config) => Reference::new(config).map_err(build)?,
-        None => Reference::hover(
-            Vector3::new(x0, y0, z0.max(vehicle.landing_gear_height_m + 0.5)),
-            scenario.initial.yaw_rad,
-        ),
-    };
-    let signals = quadest_sim::signals::SignalSet::new(
-        &scenario.excitation.signals,
-        scenario.controller.gains.rate_loop_hz,
-        options.run_seed,
-    )
-    .map_err(build)?;
-    let truth0 = *world.state(id).map_err(build)?;
-    let mut sensors =
-        SensorSuite::new(&scenario.sensors, physics_rate_hz, g, options.run_seed, &truth0).map_err(build)?;
-
-    let mut estimators = Vec::with_capacity(scenario.estimators.len());
-    for spec in &scenario.estimators {
-        let config =
-            spec.to_config(physics_rate_hz).map_err(|(f, r)| build(format!("estimator {}: {f}: {r}", spec.name)))?;
-        estimators.push(EstimatorSlot {
-            estimator: Estimator::new(&config).map_err(build)?,
-            divider: steps_per_tick("rate_hz", spec.rate_hz, physics_rate_hz).map_err(build)?,
-            inputs: spec.inputs,
-            attitude: spec.attitude,
-            run: EstimatorRun {
-                name: spec.name.clone(),
-                law: spec.law.name().to_owned(),
-                history: Vec::new(),
-                lambda_min: [0.0; 4],
-                first_excited_s: [None; 4],
-                diverged: false,
-            },
-        });
     }
+}
 
-    if options.capture_log {
-        if estimators.is_empty() {
-            return Err(RunError::LogNeedsCommonSamples("the scenario has no estimator".into()));
+/// Spacing of batched vehicles along world x [m] (they never interact; spacing only keeps the broad phase idle).
+pub const BATCH_SPACING_M: f64 = 100.0;
+
+/// One vehicle's flight through a scenario, in a world it may share with other flights.
+struct Flight<'s> {
+    scenario: &'s Scenario,
+    options: RunOptions,
+    dt: f64,
+    g: f64,
+    total_steps: u64,
+    vehicle: VehicleParams,
+    rig: Rig,
+    reference: Reference,
+    signals: SignalSet,
+    sensors: SensorSuite,
+    estimators: Vec<EstimatorSlot>,
+    events: Vec<(f64, &'s EventSpec)>,
+    next_event: usize,
+    gusts: Vec<(f64, f64, Vector3<f64>)>,
+    record_divider: u64,
+    stats: FlightStats,
+    sq_error_sum: f64,
+    outcome: Option<Outcome>,
+    steps_done: u64,
+    latest_estimates: Vec<[f64; 7]>,
+    latest_lambda: Vec<[f64; 4]>,
+    trace: Trace,
+    log: Vec<LogRow>,
+    // Per-step hand-over from `before_step` to `after_step`.
+    truth_before: RigidState,
+    setpoint: Setpoint,
+    rig_step: Option<RigStep>,
+}
+
+fn event_time(e: &EventSpec) -> f64 {
+    match e {
+        EventSpec::Payload { time_s, .. }
+        | EventSpec::InertiaChange { time_s, .. }
+        | EventSpec::MotorDegradation { time_s, .. } => *time_s,
+        EventSpec::WindGust { start_s, .. } => *start_s,
+    }
+}
+
+impl<'s> Flight<'s> {
+    fn new(
+        scenario: &'s Scenario,
+        options: RunOptions,
+        world: &mut World,
+        origin_world_m: Vector3<f64>,
+    ) -> Result<Self, RunError> {
+        let physics_rate_hz = scenario.physics.rate_hz;
+        let g = scenario.physics.gravity_m_s2;
+        let vehicle = scenario.vehicle.clone();
+        let [x0, y0, z0] = scenario.initial.position_m;
+        let z_start = if scenario.initial.in_air { z0 } else { vehicle.landing_gear_height_m };
+        let initial = InitialState {
+            world_from_body: nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, scenario.initial.yaw_rad),
+            ..InitialState::at_rest(Vector3::new(x0, y0, z_start))
+        };
+        let rig_config = RigConfig {
+            vehicle: vehicle.clone(),
+            rotors: scenario.rotors.clone(),
+            controller: scenario.controller.gains.clone(),
+            controller_params: vehicle.model_params(),
+            initial,
+            start_in_hover: scenario.initial.in_air,
+        };
+        let rig = Rig::new(world, &rig_config, origin_world_m).map_err(build)?;
+        let reference = match &scenario.excitation.reference {
+            Some(config) => Reference::new(config).map_err(build)?,
+            None => Reference::hover(
+                Vector3::new(x0, y0, z0.max(vehicle.landing_gear_height_m + 0.5)),
+                scenario.initial.yaw_rad,
+            ),
+        };
+        let signals =
+            SignalSet::new(&scenario.excitation.signals, scenario.controller.gains.rate_loop_hz, options.run_seed)
+                .map_err(build)?;
+        let truth0 = *world.state(rig.id()).map_err(build)?;
+        let sensors =
+            SensorSuite::new(&scenario.sensors, physics_rate_hz, g, options.run_seed, &truth0).map_err(build)?;
+
+        let mut estimators = Vec::with_capacity(scenario.estimators.len());
+        for spec in &scenario.estimators {
+            let config = spec
+                .to_config(physics_rate_hz)
+                .map_err(|(f, r)| build(format!("estimator {}: {f}: {r}", spec.name)))?;
+            estimators.push(EstimatorSlot {
+                estimator: Estimator::new(&config).map_err(build)?,
+                divider: steps_per_tick("rate_hz", spec.rate_hz, physics_rate_hz).map_err(build)?,
+                inputs: spec.inputs,
+                attitude: spec.attitude,
+                run: EstimatorRun {
+                    name: spec.name.clone(),
+                    law: spec.law.name().to_owned(),
+                    history: Vec::new(),
+                    lambda_min: [0.0; 4],
+                    first_excited_s: [None; 4],
+                    diverged: false,
+                },
+            });
         }
-        let first = &estimators[0];
-        if let Some(other) = estimators
-            .iter()
-            .find(|e| e.divider != first.divider || e.inputs != first.inputs || e.attitude != first.attitude)
-        {
-            return Err(RunError::LogNeedsCommonSamples(format!("{} differs from {}", other.run.name, first.run.name)));
+        if options.capture_log {
+            if estimators.is_empty() {
+                return Err(RunError::LogNeedsCommonSamples("the scenario has no estimator".into()));
+            }
+            let first = &estimators[0];
+            if let Some(other) = estimators
+                .iter()
+                .find(|e| e.divider != first.divider || e.inputs != first.inputs || e.attitude != first.attitude)
+            {
+                return Err(RunError::LogNeedsCommonSamples(format!(
+                    "{} differs from {}",
+                    other.run.name, first.run.name
+                )));
+            }
         }
-    }
-    let mut log = Vec::new();
-
-    let record_divider =
-        steps_per_tick("recording.rate_hz", scenario.recording.rate_hz, physics_rate_hz).map_err(build)?;
-    let mut trace = Trace::default();
-    if options.record {
-        trace.estimators = estimators
-            .iter()
-            .map(|e| EstimatorTrace { name: e.run.name.clone(), law: e.run.law.clone(), ..Default::default() })
-            .collect();
-    }
-
-    let steps = (scenario.duration_s * physics_rate_hz).round() as u64;
-    let mut events: Vec<(f64, &EventSpec)> = scenario
-        .events
-        .iter()
-        .map(|e| {
-            let t = match e {
-                EventSpec::Payload { time_s, .. }
-                | EventSpec::InertiaChange { time_s, .. }
-                | EventSpec::MotorDegradation { time_s, .. } => *time_s,
-                EventSpec::WindGust { start_s, .. } => *start_s,
-            };
-            (t, e)
+        let record_divider =
+            steps_per_tick("recording.rate_hz", scenario.recording.rate_hz, physics_rate_hz).map_err(build)?;
+        let mut trace = Trace::default();
+        if options.record {
+            trace.estimators = estimators
+                .iter()
+                .map(|e| EstimatorTrace { name: e.run.name.clone(), law: e.run.law.clone(), ..Default::default() })
+                .collect();
+        }
+        let mut events: Vec<(f64, &EventSpec)> = scenario.events.iter().map(|e| (event_time(e), e)).collect();
+        events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let n = estimators.len();
+        Ok(Self {
+            scenario,
+            options,
+            dt: 1.0 / physics_rate_hz,
+            g,
+            total_steps: (scenario.duration_s * physics_rate_hz).round() as u64,
+            vehicle,
+            rig,
+            reference,
+            signals,
+            sensors,
+            estimators,
+            events,
+            next_event: 0,
+            gusts: Vec::new(),
+            record_divider,
+            stats: FlightStats::default(),
+            sq_error_sum: 0.0,
+            outcome: None,
+            steps_done: 0,
+            latest_estimates: vec![[f64::NAN; 7]; n],
+            latest_lambda: vec![[f64::NAN; 4]; n],
+            trace,
+            log: Vec::new(),
+            truth_before: truth0,
+            setpoint: Setpoint::hold(truth0.position_world_m),
+            rig_step: None,
         })
-        .collect();
-    events.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut next_event = 0;
-    let mut gusts: Vec<(f64, f64, Vector3<f64>)> = Vec::new();
+    }
 
-    let mut stats = FlightStats::default();
-    let mut sq_error_sum = 0.0;
-    let mut outcome = Outcome::Completed;
-    let nominal_mass_kg = scenario.vehicle.mass_kg;
-    let mut steps_done = 0_u64;
-    let mut latest_estimates: Vec<[f64; 7]> = vec![[f64::NAN; 7]; estimators.len()];
-    let mut latest_lambda: Vec<[f64; 4]> = vec![[f64::NAN; 4]; estimators.len()];
+    /// True once the flight has flown its duration or ended early.
+    fn is_done(&self) -> bool {
+        self.outcome.is_some() || self.steps_done >= self.total_steps
+    }
 
-    for step in 0..steps {
-        let t = step as f64 * dt;
-        // Events due at or before this step.
-        while next_event < events.len() && events[next_event].0 <= t + 0.5 * dt {
-            match events[next_event].1 {
+    /// Everything before the physics step: due events, reference, controller, excitation, rotors → wrench.
+    fn before_step(&mut self, world: &mut World) -> Result<(), RunError> {
+        let id = self.rig.id();
+        let t = self.steps_done as f64 * self.dt;
+        while self.next_event < self.events.len() && self.events[self.next_event].0 <= t + 0.5 * self.dt {
+            match self.events[self.next_event].1 {
                 EventSpec::Payload { mass_change_kg, inertia_change_kg_m2, .. } => {
-                    vehicle.mass_kg += mass_change_kg;
-                    for (j, d) in vehicle.inertia_kg_m2.iter_mut().zip(inertia_change_kg_m2) {
+                    self.vehicle.mass_kg += mass_change_kg;
+                    for (j, d) in self.vehicle.inertia_kg_m2.iter_mut().zip(inertia_change_kg_m2) {
                         *j += d;
                     }
-                    world.set_params(id, &vehicle).map_err(build)?;
+                    world.set_params(id, &self.vehicle).map_err(build)?;
                 }
                 EventSpec::InertiaChange { inertia_kg_m2, .. } => {
-                    vehicle.inertia_kg_m2 = *inertia_kg_m2;
-                    world.set_params(id, &vehicle).map_err(build)?;
+                    self.vehicle.inertia_kg_m2 = *inertia_kg_m2;
+                    world.set_params(id, &self.vehicle).map_err(build)?;
                 }
                 EventSpec::MotorDegradation { rotor, efficiency, .. } => {
-                    rig.rotors_mut().set_efficiency(*rotor, *efficiency)
+                    self.rig.rotors_mut().set_efficiency(*rotor, *efficiency)
                 }
                 EventSpec::WindGust { start_s, duration_s, force_world_n, .. } => {
-                    gusts.push((*start_s, start_s + duration_s, Vector3::from(*force_world_n)))
+                    self.gusts.push((*start_s, start_s + duration_s, Vector3::from(*force_world_n)))
                 }
             }
-            next_event += 1;
+            self.next_event += 1;
         }
-        let wind: Vector3<f64> = gusts.iter().filter(|(a, b, _)| t >= *a && t < *b).map(|(_, _, f)| f).sum();
-
-        let point = reference.sample(t);
-        let setpoint = Setpoint {
+        let wind: Vector3<f64> = self.gusts.iter().filter(|(a, b, _)| t >= *a && t < *b).map(|(_, _, f)| f).sum();
+        let point = self.reference.sample(t);
+        self.setpoint = Setpoint {
             position_world_m: point.position_world_m,
             velocity_world_m_s: point.velocity_world_m_s,
             acceleration_world_m_s2: point.acceleration_world_m_s2,
@@ -326,11 +386,11 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
             yaw_rad: point.yaw_rad,
             yaw_rate_rad_s: point.yaw_rate_rad_s,
         };
-        let truth_before = *world.state(id).map_err(build)?;
-        let nav = match scenario.controller.feedback {
-            Feedback::Truth => nav_from_truth(&truth_before),
+        self.truth_before = *world.state(id).map_err(build)?;
+        let nav = match self.scenario.controller.feedback {
+            Feedback::Truth => nav_from_truth(&self.truth_before),
             Feedback::Sensors => {
-                let m = sensors.latest();
+                let m = self.sensors.latest();
                 NavState {
                     position_world_m: m.position_world_m,
                     velocity_world_m_s: m.velocity_world_m_s,
@@ -339,17 +399,27 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
                 }
             }
         };
-        let injected: Vector4<f64> = signals.value(t);
-        let rig_step = rig.command(&mut world, &nav, &setpoint, &injected, &wind).map_err(build)?;
-        world.step();
-        steps_done = step + 1;
-        let truth = *world.state(id).map_err(build)?;
-        let t_after = truth.time_s;
-        sensors.step(&truth);
+        let injected: Vector4<f64> = self.signals.value(t);
+        self.rig_step = Some(self.rig.command(world, &nav, &self.setpoint, &injected, &wind).map_err(build)?);
+        Ok(())
+    }
 
-        // Flight statistics.
-        let err = (truth.position_world_m - setpoint.position_world_m).norm();
-        sq_error_sum += err * err;
+    /// Everything after the physics step: sensors, statistics, estimators, trace, crash checks.
+    fn after_step(&mut self, world: &World) -> Result<(), RunError> {
+        let Some(rig_step) = self.rig_step.take() else {
+            return Ok(());
+        };
+        let dt = self.dt;
+        let g = self.g;
+        let truth = *world.state(self.rig.id()).map_err(build)?;
+        self.steps_done += 1;
+        let steps_done = self.steps_done;
+        let t_after = truth.time_s;
+        self.sensors.step(&truth);
+
+        let stats = &mut self.stats;
+        let err = (truth.position_world_m - self.setpoint.position_world_m).norm();
+        self.sq_error_sum += err * err;
         stats.max_tracking_error_m = stats.max_tracking_error_m.max(err);
         stats.peak_speed_m_s = stats.peak_speed_m_s.max(truth.velocity_world_m_s.norm());
         let saturation = rig_step.rotors.saturation;
@@ -366,16 +436,16 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
             stats.saturation_collective_s += dt;
         }
 
-        // Airborne decision, from what the flight controller knows: thrust commanded above half the nominal
-        // weight and the mocap altitude clear of the ground.
-        let m = *sensors.latest();
+        // Airborne decision, from what the flight controller knows: all sensors delivering, thrust commanded above
+        // half the nominal weight and the mocap altitude clear of the ground.
+        let m = *self.sensors.latest();
         let airborne = m.complete
-            && rig_step.commanded_inputs[0] > 0.5 * nominal_mass_kg * g
-            && m.position_world_m.z > scenario.vehicle.landing_gear_height_m + 0.05;
+            && rig_step.commanded_inputs[0] > 0.5 * self.scenario.vehicle.mass_kg * g
+            && m.position_world_m.z > self.scenario.vehicle.landing_gear_height_m + 0.05;
 
-        let truth_params: [f64; 7] = vehicle.model_params().into();
+        let truth_params: [f64; 7] = self.vehicle.model_params().into();
         let mut fed: Option<Sample> = None;
-        for (k, slot) in estimators.iter_mut().enumerate() {
+        for (k, slot) in self.estimators.iter_mut().enumerate() {
             if !airborne || slot.run.diverged || !steps_done.is_multiple_of(slot.divider) {
                 continue;
             }
@@ -403,8 +473,8 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
                         slot.run.history.push(EstimatePoint { time_s: t_after, estimate, truth: truth_params });
                         slot.run.lambda_min = d.excitation.lambda_min;
                         slot.run.first_excited_s = d.excitation.first_excited_s;
-                        latest_estimates[k] = estimate;
-                        latest_lambda[k] = d.excitation.lambda_min;
+                        self.latest_estimates[k] = estimate;
+                        self.latest_lambda[k] = d.excitation.lambda_min;
                     } else {
                         slot.run.diverged = true;
                     }
@@ -412,26 +482,27 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
                 Err(_) => slot.run.diverged = true,
             }
         }
-
-        if options.capture_log
+        if self.options.capture_log
             && let Some(sample) = fed
         {
-            let estimates = estimators
+            let estimates = self
+                .estimators
                 .iter()
-                .zip(&latest_estimates)
+                .zip(&self.latest_estimates)
                 .map(|(e, est)| if e.run.diverged { [f64::NAN; 7] } else { *est })
                 .collect();
-            log.push(LogRow { sample, position_world_m: m.position_world_m, truth: truth_params, estimates });
+            self.log.push(LogRow { sample, position_world_m: m.position_world_m, truth: truth_params, estimates });
         }
 
-        if options.record && steps_done.is_multiple_of(record_divider) {
+        if self.options.record && steps_done.is_multiple_of(self.record_divider) {
+            let trace = &mut self.trace;
             let q = truth.world_from_body.quaternion().coords;
             let out = &rig_step.rotors;
             trace.time_s.push(t_after);
             trace.position_world_m.push(truth.position_world_m.into());
             trace.world_from_body_xyzw.push([q.x, q.y, q.z, q.w]);
             trace.velocity_world_m_s.push(truth.velocity_world_m_s.into());
-            trace.reference_position_world_m.push(setpoint.position_world_m.into());
+            trace.reference_position_world_m.push(self.setpoint.position_world_m.into());
             trace.rates_true_body_rad_s.push(truth.angular_velocity_body_rad_s.into());
             trace.gyro_body_rad_s.push(m.gyro_body_rad_s.into());
             trace.specific_force_true_body_m_s2.push(truth.specific_force_body_m_s2(g).into());
@@ -441,48 +512,106 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
             trace.rotor_speeds_rad_s.push(out.speeds_rad_s.into());
             trace.truth_params.push(truth_params);
             for (k, et) in trace.estimators.iter_mut().enumerate() {
-                et.estimates.push(latest_estimates[k]);
-                et.lambda_min_blocks.push(latest_lambda[k]);
-                et.active.push(airborne && !estimators[k].run.diverged);
+                et.estimates.push(self.latest_estimates[k]);
+                et.lambda_min_blocks.push(self.latest_lambda[k]);
+                et.active.push(airborne && !self.estimators[k].run.diverged);
             }
         }
-
-        // Crash and divergence checks on the true state.
-        if !truth.is_finite() {
-            outcome = Outcome::Diverged { time_s: t_after, reason: "the vehicle state became non-finite".into() };
-            break;
-        }
-        if truth.position_world_m.norm() > scenario.safety.max_distance_m {
-            outcome = Outcome::Diverged {
-                time_s: t_after,
-                reason: format!("left the {} m arena", scenario.safety.max_distance_m),
-            };
-            break;
-        }
-        let tilt_deg = (truth.world_from_body * Vector3::z()).z.clamp(-1.0, 1.0).acos().to_degrees();
-        if tilt_deg > scenario.safety.max_tilt_deg {
-            outcome = Outcome::Crashed { time_s: t_after, reason: format!("tilted {tilt_deg:.0}° (flipped)") };
-            break;
-        }
-        let gear_clearance_m = truth.position_world_m.z - vehicle.landing_gear_height_m;
-        let impact = -truth_before.velocity_world_m_s.z;
-        if gear_clearance_m < 0.01 && impact > scenario.safety.crash_speed_m_s {
-            outcome = Outcome::Crashed { time_s: t_after, reason: format!("hit the ground at {impact:.2} m/s") };
-            break;
-        }
+        self.outcome = self.check_safety(&truth, t_after);
+        Ok(())
     }
 
-    stats.duration_s = steps_done as f64 * dt;
-    stats.rms_tracking_error_m = if steps_done > 0 { (sq_error_sum / steps_done as f64).sqrt() } else { 0.0 };
-    let rotor_positions_body_m = rig.rotors_mut().mixer().rotor_positions_body_m().map(|p| p.into());
-    Ok(RunResult {
-        outcome,
-        stats,
-        estimators: estimators.into_iter().map(|e| e.run).collect(),
-        trace,
-        rotor_positions_body_m,
-        log,
-    })
+    /// Crash and divergence checks on the true state.
+    fn check_safety(&self, truth: &RigidState, t: f64) -> Option<Outcome> {
+        let safety = &self.scenario.safety;
+        if !truth.is_finite() {
+            return Some(Outcome::Diverged { time_s: t, reason: "the vehicle state became non-finite".into() });
+        }
+        if truth.position_world_m.norm() > safety.max_distance_m {
+            return Some(Outcome::Diverged {
+                time_s: t,
+                reason: format!("left the {} m arena", safety.max_distance_m),
+            });
+        }
+        let tilt_deg = (truth.world_from_body * Vector3::z()).z.clamp(-1.0, 1.0).acos().to_degrees();
+        if tilt_deg > safety.max_tilt_deg {
+            return Some(Outcome::Crashed { time_s: t, reason: format!("tilted {tilt_deg:.0}° (flipped)") });
+        }
+        let gear_clearance_m = truth.position_world_m.z - self.vehicle.landing_gear_height_m;
+        let impact = -self.truth_before.velocity_world_m_s.z;
+        if gear_clearance_m < 0.01 && impact > safety.crash_speed_m_s {
+            return Some(Outcome::Crashed { time_s: t, reason: format!("hit the ground at {impact:.2} m/s") });
+        }
+        None
+    }
+
+    fn finish(self) -> RunResult {
+        let mut stats = self.stats;
+        stats.duration_s = self.steps_done as f64 * self.dt;
+        stats.rms_tracking_error_m =
+            if self.steps_done > 0 { (self.sq_error_sum / self.steps_done as f64).sqrt() } else { 0.0 };
+        let rotor_positions_body_m = self.rig.rotors().mixer().rotor_positions_body_m().map(|p| p.into());
+        RunResult {
+            outcome: self.outcome.unwrap_or(Outcome::Completed),
+            stats,
+            estimators: self.estimators.into_iter().map(|e| e.run).collect(),
+            trace: self.trace,
+            rotor_positions_body_m,
+            log: self.log,
+        }
+    }
+}
+
+/// Flies `scenario` (already validated) once, alone in its world.
+pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunError> {
+    let mut results = run_batch(&[(scenario, options)], &[Vector3::zeros()])?;
+    results.pop().ok_or_else(|| build("no result"))
+}
+
+/// Flies several runs side by side in one rapier world (Monte Carlo batching). `origins_world_m[i]` places run
+/// `i`; vehicles never interact, so each result is the same as flying that run alone at the same origin. All runs
+/// must share the physics settings (rate, gravity, solver iterations) of the first.
+pub fn run_batch(
+    runs: &[(&Scenario, RunOptions)],
+    origins_world_m: &[Vector3<f64>],
+) -> Result<Vec<RunResult>, RunError> {
+    let Some((first, _)) = runs.first() else {
+        return Ok(Vec::new());
+    };
+    if origins_world_m.len() != runs.len() {
+        return Err(build(format!("{} origins for {} runs", origins_world_m.len(), runs.len())));
+    }
+    let config = world_config(first);
+    if let Some((odd, _)) = runs.iter().find(|(s, _)| world_config(s) != config) {
+        return Err(build(format!("run {} has other physics settings than run {} in one batch", odd.name, first.name)));
+    }
+    let mut world = World::new(config).map_err(build)?;
+    let mut flights = Vec::with_capacity(runs.len());
+    for ((scenario, options), origin) in runs.iter().zip(origins_world_m) {
+        flights.push(Flight::new(scenario, *options, &mut world, *origin)?);
+    }
+    loop {
+        let mut active = 0;
+        for flight in flights.iter_mut() {
+            if flight.is_done() {
+                continue;
+            }
+            flight.before_step(&mut world)?;
+            active += 1;
+        }
+        if active == 0 {
+            break;
+        }
+        world.step();
+        for flight in flights.iter_mut() {
+            let was_running = flight.rig_step.is_some();
+            flight.after_step(&world)?;
+            if was_running && flight.is_done() {
+                world.retire(flight.rig.id()).map_err(build)?;
+            }
+        }
+    }
+    Ok(flights.into_iter().map(Flight::finish).collect())
 }
 
 /// Ground-truth parameters of the scenario's vehicle before any event.

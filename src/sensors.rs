@@ -27,7 +27,7 @@ pub enum SensorPreset {
 }
 
 /// The `sensors:` section.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorsSpec {
     /// Preset for whatever is not given below. Default `datasheet`.
@@ -41,27 +41,67 @@ pub struct SensorsSpec {
     /// Duration of the level calibration at rest before the flight [s]; 0 disables it. Default 1.
     #[serde(default = "default_calibration_s")]
     pub calibration_s: f64,
+    /// Factor on every white-noise level: gyro and accelerometer noise densities, mocap position, attitude and
+    /// direct-velocity noise (for noise studies). Default 1.
+    #[serde(default = "default_noise_scale")]
+    pub noise_scale: f64,
+}
+
+fn default_noise_scale() -> f64 {
+    1.0
 }
 
 fn default_calibration_s() -> f64 {
     1.0
 }
 
+impl Default for SensorsSpec {
+    fn default() -> Self {
+        Self {
+            preset: SensorPreset::Datasheet,
+            imu: None,
+            mocap: None,
+            attitude_filter: AttitudeFilterConfig::default(),
+            calibration_s: default_calibration_s(),
+            noise_scale: default_noise_scale(),
+        }
+    }
+}
+
 impl SensorsSpec {
-    /// The IMU configuration in force.
-    pub fn imu_config(&self) -> Mpu6050Config {
+    /// The IMU configuration given (or the preset's), before `noise_scale`.
+    pub fn imu_base(&self) -> Mpu6050Config {
         self.imu.clone().unwrap_or_else(|| match self.preset {
             SensorPreset::Datasheet => Mpu6050Config::datasheet(),
             SensorPreset::Ideal => Mpu6050Config::ideal(),
         })
     }
 
-    /// The mocap configuration in force.
-    pub fn mocap_config(&self) -> MocapConfig {
+    /// The mocap configuration given (or the preset's), before `noise_scale`.
+    pub fn mocap_base(&self) -> MocapConfig {
         self.mocap.clone().unwrap_or_else(|| match self.preset {
             SensorPreset::Datasheet => MocapConfig::default(),
             SensorPreset::Ideal => MocapConfig::ideal(),
         })
+    }
+
+    /// The IMU configuration in force (noise densities scaled by `noise_scale`).
+    pub fn imu_config(&self) -> Mpu6050Config {
+        let mut c = self.imu_base();
+        c.gyro.noise_density_rad_s_sqrt_hz *= self.noise_scale;
+        c.accel.noise_density_m_s2_sqrt_hz *= self.noise_scale;
+        c
+    }
+
+    /// The mocap configuration in force (noise scaled by `noise_scale`).
+    pub fn mocap_config(&self) -> MocapConfig {
+        let mut c = self.mocap_base();
+        c.position_noise_m *= self.noise_scale;
+        c.attitude_noise_rad *= self.noise_scale;
+        if let quadest_sim::mocap::MocapVelocityConfig::Direct { noise_m_s } = &mut c.velocity {
+            *noise_m_s *= self.noise_scale;
+        }
+        c
     }
 
     /// Checks every sensor against the physics rate; errors are `(field, reason)`.
@@ -69,6 +109,9 @@ impl SensorsSpec {
         self.imu_config().validate(physics_rate_hz).map_err(|e| ("imu".to_owned(), e.to_string()))?;
         self.mocap_config().validate(physics_rate_hz).map_err(|e| ("mocap".to_owned(), e.to_string()))?;
         self.attitude_filter.validate().map_err(|e| ("attitude_filter".to_owned(), e.to_string()))?;
+        if !(self.noise_scale.is_finite() && self.noise_scale >= 0.0) {
+            return Err(("noise_scale".into(), format!("must be ≥ 0, got {}", self.noise_scale)));
+        }
         if !(self.calibration_s.is_finite() && self.calibration_s >= 0.0) {
             return Err(("calibration_s".into(), format!("must be ≥ 0, got {}", self.calibration_s)));
         }

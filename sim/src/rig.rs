@@ -113,6 +113,11 @@ impl Rig {
         &self.controller
     }
 
+    /// The rotors.
+    pub fn rotors(&self) -> &Rotors {
+        &self.rotors
+    }
+
     /// The rotors (e.g. to degrade one in an event).
     pub fn rotors_mut(&mut self) -> &mut Rotors {
         &mut self.rotors

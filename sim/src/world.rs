@@ -116,6 +116,8 @@ struct Slot {
     angular_momentum_world: Vector3<f64>,
     /// Angular velocity handed to rapier for the step in progress [rad/s], world frame.
     angvel_set_world: Vector3<f64>,
+    /// Out of the simulation (see [`World::retire`]).
+    retired: bool,
 }
 
 /// Angular velocity (world frame) of a body with principal inertia `inertia` (body axes), attitude
@@ -267,6 +269,7 @@ impl World {
             state,
             angular_momentum_world,
             angvel_set_world: angvel_world,
+            retired: false,
         });
         Ok(VehicleId(self.slots.len() - 1))
     }
@@ -283,6 +286,17 @@ impl World {
     /// Current physical parameters of a vehicle.
     pub fn params(&self, id: VehicleId) -> Result<&VehicleParams, WorldError> {
         Ok(&self.slot(id)?.params)
+    }
+
+    /// Takes a vehicle out of the simulation (a finished or crashed Monte Carlo run): its body no longer moves or
+    /// costs a step, and its state stays as it was. Other vehicles are unaffected.
+    pub fn retire(&mut self, id: VehicleId) -> Result<(), WorldError> {
+        let slot = self.slots.get_mut(id.0).ok_or(WorldError::UnknownVehicle(id.0))?;
+        if let Some(body) = self.physics.bodies.get_mut(slot.body) {
+            body.set_enabled(false);
+        }
+        slot.retired = true;
+        Ok(())
     }
 
     /// Sets the wrench applied during the next step (replaces the previous one).
@@ -311,7 +325,7 @@ impl World {
     /// (accelerations are the finite differences of rapier's velocities over the step, so they include contacts).
     pub fn step(&mut self) {
         let dt = self.config.dt_s;
-        for slot in &mut self.slots {
+        for slot in self.slots.iter_mut().filter(|s| !s.retired) {
             if let Some(body) = self.physics.bodies.get_mut(slot.body) {
                 let world_from_body = slot.state.world_from_body;
                 let w = &slot.wrench;
@@ -330,7 +344,7 @@ impl World {
         self.physics.step();
         self.steps += 1;
         self.time_s = self.steps as f64 * dt;
-        for slot in &mut self.slots {
+        for slot in self.slots.iter_mut().filter(|s| !s.retired) {
             if let Some(body) = self.physics.bodies.get(slot.body) {
                 let world_from_body = from_rapier_rot(*body.rotation());
                 let inertia = slot.params.inertia_vector_kg_m2();

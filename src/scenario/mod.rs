@@ -256,6 +256,9 @@ pub struct Scenario {
     /// Crash detection.
     #[serde(default)]
     pub safety: SafetySpec,
+    /// Monte Carlo study settings (used by `quadest mc`; ignored by `quadest run`).
+    #[serde(default)]
+    pub monte_carlo: Option<crate::mc::MonteCarloSpec>,
 }
 
 impl Scenario {

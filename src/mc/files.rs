@@ -1,0 +1,368 @@
+//! The files of a study: `study.json`, `runs.csv`, `curves.csv`; streaming, resuming, finalising and merging.
+
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{EstimatorRecord, RunRecord, Shard, Study, StudyDir, StudyError};
+
+fn file_error(path: &Path, reason: impl std::fmt::Display) -> StudyError {
+    StudyError::File { path: path.to_path_buf(), reason: reason.to_string() }
+}
+
+/// 64-bit FNV-1a of the scenario text (identifies the study; not for security).
+fn text_hash(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// What a study folder holds (`study.json`). Resuming or merging requires these to agree.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StudyInfo {
+    /// Scenario name.
+    pub scenario: String,
+    /// FNV-1a hash of the scenario text.
+    pub scenario_hash: String,
+    /// Master seed.
+    pub master_seed: u64,
+    /// Total runs of the whole study.
+    pub runs: u64,
+    /// The slice this folder holds, if sharded.
+    pub shard: Option<Shard>,
+    /// The `runs.csv` header.
+    pub columns: Vec<String>,
+}
+
+impl StudyInfo {
+    /// The info of `study` (for `shard`).
+    pub fn of(study: &Study, shard: Option<Shard>) -> Self {
+        Self {
+            scenario: study.scenario.name.clone(),
+            scenario_hash: text_hash(&study.scenario_text),
+            master_seed: study.master_seed,
+            runs: study.runs,
+            shard,
+            columns: runs_header(study),
+        }
+    }
+
+    /// Reads `study.json`.
+    pub fn read(path: &Path) -> Result<Self, StudyError> {
+        let text = std::fs::read_to_string(path).map_err(|e| file_error(path, e))?;
+        serde_json::from_str(&text).map_err(|e| file_error(path, format!("not a study file: {e}")))
+    }
+
+    /// Writes `study.json` atomically.
+    pub fn write(&self, path: &Path) -> Result<(), StudyError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| file_error(path, e))?;
+        crate::recording::write_atomically(path, format!("{text}\n").as_bytes()).map_err(|e| file_error(path, e))?;
+        Ok(())
+    }
+
+    /// Estimator names, from the columns.
+    pub fn estimators(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        for c in &self.columns {
+            if let Some(name) = c.strip_suffix(".a1.final_error")
+                && !names.iter().any(|n| n == name)
+            {
+                names.push(name.to_owned());
+            }
+        }
+        names
+    }
+
+    /// Varied field names, from the columns.
+    pub fn varied(&self) -> Vec<String> {
+        let start = 2;
+        let end = self.columns.iter().position(|c| c == "outcome").unwrap_or(start);
+        self.columns[start..end].to_vec()
+    }
+}
+
+const BLOCKS: [&str; 4] = ["a1", "a2_a3", "a4_a5", "a6_a7"];
+
+/// The `runs.csv` header of `study`.
+pub fn runs_header(study: &Study) -> Vec<String> {
+    let mut h = vec!["run".to_owned(), "seed".to_owned()];
+    h.extend(study.varied());
+    h.extend(["outcome", "reason", "duration_s"].map(String::from));
+    for e in study.estimator_names() {
+        for p in quadest_sim::vehicle::PARAM_NAMES {
+            h.push(format!("{e}.{p}.final_error"));
+            h.push(format!("{e}.{p}.t5_s"));
+            h.push(format!("{e}.{p}.t1_s"));
+        }
+        for b in BLOCKS {
+            h.push(format!("{e}.lambda_min.{b}"));
+        }
+    }
+    h
+}
+
+fn curves_header(points: usize) -> Vec<String> {
+    let mut h = vec!["run".to_owned(), "estimator".to_owned(), "param".to_owned()];
+    h.extend((1..=points).map(|k| format!("t_{}s", k as f64 * super::CURVE_INTERVAL_S)));
+    h
+}
+
+fn num(x: f64) -> String {
+    // Rust's Display of f64 is the shortest text that reads back to the same bits: identical runs, identical bytes.
+    format!("{x}")
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(num).unwrap_or_default()
+}
+
+fn run_row(r: &RunRecord) -> Vec<String> {
+    let mut row = vec![r.run.to_string(), r.seed.to_string()];
+    row.extend(r.values.iter().map(|v| num(*v)));
+    row.push(r.outcome.clone());
+    row.push(r.reason.clone());
+    row.push(num(r.duration_s));
+    for e in &r.estimators {
+        for p in 0..7 {
+            row.push(num(e.final_error[p]));
+            row.push(opt(e.t5_s[p]));
+            row.push(opt(e.t1_s[p]));
+        }
+        row.extend(e.lambda_min.iter().map(|v| num(*v)));
+    }
+    row
+}
+
+fn curve_rows(r: &RunRecord, names: &[String]) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    for (e, name) in r.estimators.iter().zip(names) {
+        for (p, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
+            let mut row = vec![r.run.to_string(), name.clone(), (*param).to_owned()];
+            row.extend(e.curves[p].iter().map(|v| num(*v)));
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+/// One parsed `runs.csv` row (kept as text for exact rewriting, with the run index).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredRow {
+    /// Run index.
+    pub run: u64,
+    /// The fields as written.
+    pub fields: Vec<String>,
+}
+
+/// Reads the complete rows of a CSV file with `header`; a last row cut short by an interruption is dropped.
+fn read_rows(path: &Path, header: &[String]) -> Result<Vec<StoredRow>, StudyError> {
+    let mut reader =
+        csv::ReaderBuilder::new().has_headers(true).flexible(true).from_path(path).map_err(|e| file_error(path, e))?;
+    let found: Vec<String> = reader.headers().map_err(|e| file_error(path, e))?.iter().map(String::from).collect();
+    if found != header {
+        return Err(file_error(path, "its columns differ from this study's (another scenario or version?)"));
+    }
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let Ok(record) = record else { break };
+        if record.len() != header.len() {
+            break;
+        }
+        let Some(run) = record.get(0).and_then(|r| r.parse().ok()) else { break };
+        rows.push(StoredRow { run, fields: record.iter().map(String::from).collect() });
+    }
+    Ok(rows)
+}
+
+fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<(), StudyError> {
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    w.write_record(header).map_err(|e| file_error(path, e))?;
+    for r in rows {
+        w.write_record(r).map_err(|e| file_error(path, e))?;
+    }
+    let bytes = w.into_inner().map_err(|e| file_error(path, e))?;
+    crate::recording::write_atomically(path, &bytes).map_err(|e| file_error(path, e))?;
+    Ok(())
+}
+
+/// Appends rows to a CSV file as runs finish (flushed after each batch).
+pub struct Appender {
+    runs: (PathBuf, File),
+    curves: (PathBuf, File),
+    names: Vec<String>,
+}
+
+impl Appender {
+    /// Opens the study folder for appending: creates it with headers, or (with `resume`) keeps the complete rows
+    /// already there and returns their run indices. Without `resume`, existing results are an error rather than
+    /// being overwritten.
+    pub fn open(
+        study: &Study,
+        dir: &StudyDir,
+        shard: Option<Shard>,
+        resume: bool,
+    ) -> Result<(Self, Vec<u64>), StudyError> {
+        std::fs::create_dir_all(dir.path()).map_err(|e| file_error(dir.path(), e))?;
+        let info = StudyInfo::of(study, shard);
+        let header = runs_header(study);
+        let cheader = curves_header(study.curve_points());
+        let mut done = Vec::new();
+        let exists = dir.runs_csv().exists();
+        if exists && !resume {
+            return Err(file_error(
+                &dir.runs_csv(),
+                "already holds results: pass --resume to complete the study, or another --out",
+            ));
+        }
+        if exists {
+            let found = StudyInfo::read(&dir.study_json())?;
+            if found != info {
+                return Err(file_error(
+                    &dir.study_json(),
+                    "describes another study (scenario, seed, runs or shard differ)",
+                ));
+            }
+            let runs = read_rows(&dir.runs_csv(), &header)?;
+            let curves = read_rows(&dir.curves_csv(), &cheader).unwrap_or_default();
+            // Keep the runs whose curves are all there too (a kill can land between the two files).
+            let per_run = study.estimator_names().len() * 7;
+            let mut curve_count: BTreeMap<u64, usize> = BTreeMap::new();
+            for c in &curves {
+                *curve_count.entry(c.run).or_default() += 1;
+            }
+            let kept: Vec<&StoredRow> =
+                runs.iter().filter(|r| curve_count.get(&r.run).copied().unwrap_or(0) == per_run).collect();
+            done = kept.iter().map(|r| r.run).collect();
+            let kept_curves: Vec<Vec<String>> =
+                curves.iter().filter(|c| done.contains(&c.run)).map(|c| c.fields.clone()).collect();
+            write_csv(&dir.runs_csv(), &header, &kept.iter().map(|r| r.fields.clone()).collect::<Vec<_>>())?;
+            write_csv(&dir.curves_csv(), &cheader, &kept_curves)?;
+        } else {
+            info.write(&dir.study_json())?;
+            write_csv(&dir.runs_csv(), &header, &[])?;
+            write_csv(&dir.curves_csv(), &cheader, &[])?;
+        }
+        let open = |p: PathBuf| -> Result<(PathBuf, File), StudyError> {
+            let f = OpenOptions::new().append(true).open(&p).map_err(|e| file_error(&p, e))?;
+            Ok((p, f))
+        };
+        Ok((
+            Self { runs: open(dir.runs_csv())?, curves: open(dir.curves_csv())?, names: study.estimator_names() },
+            done,
+        ))
+    }
+
+    /// Appends the records of a finished batch (curves first, so a run row implies its curves).
+    pub fn append(&mut self, records: &[RunRecord]) -> Result<(), StudyError> {
+        let mut cw = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+        let mut rw = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+        for r in records {
+            for row in curve_rows(r, &self.names) {
+                cw.write_record(&row).map_err(|e| file_error(&self.curves.0, e))?;
+            }
+            rw.write_record(run_row(r)).map_err(|e| file_error(&self.runs.0, e))?;
+        }
+        for ((path, file), w) in [(&mut self.curves, cw), (&mut self.runs, rw)] {
+            let bytes = w.into_inner().map_err(|e| file_error(path, e))?;
+            file.write_all(&bytes).and_then(|()| file.flush()).map_err(|e| file_error(path, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// Both files of a study, complete rows only, sorted by run index.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Results {
+    /// Study identity.
+    pub info: StudyInfo,
+    /// `runs.csv` rows.
+    pub runs: Vec<StoredRow>,
+    /// `curves.csv` rows.
+    pub curves: Vec<StoredRow>,
+    /// `curves.csv` header.
+    pub curves_header: Vec<String>,
+}
+
+impl Results {
+    /// Reads a study folder.
+    pub fn read(dir: &StudyDir) -> Result<Self, StudyError> {
+        let info = StudyInfo::read(&dir.study_json())?;
+        let cheader: Vec<String> = {
+            let mut r = csv::Reader::from_path(dir.curves_csv()).map_err(|e| file_error(&dir.curves_csv(), e))?;
+            r.headers().map_err(|e| file_error(&dir.curves_csv(), e))?.iter().map(String::from).collect()
+        };
+        let mut runs = read_rows(&dir.runs_csv(), &info.columns)?;
+        let mut curves = read_rows(&dir.curves_csv(), &cheader)?;
+        runs.sort_by_key(|r| r.run);
+        // A stable sort keeps each run's rows in the estimator and parameter order they were written in.
+        curves.sort_by_key(|r| r.run);
+        Ok(Self { info, runs, curves, curves_header: cheader })
+    }
+
+    /// Rewrites both files sorted by run index (byte-identical for identical studies).
+    pub fn write_sorted(&self, dir: &StudyDir) -> Result<(), StudyError> {
+        write_csv(
+            &dir.runs_csv(),
+            &self.info.columns,
+            &self.runs.iter().map(|r| r.fields.clone()).collect::<Vec<_>>(),
+        )?;
+        write_csv(
+            &dir.curves_csv(),
+            &self.curves_header,
+            &self.curves.iter().map(|r| r.fields.clone()).collect::<Vec<_>>(),
+        )
+    }
+
+    /// Merges shard folders into one study; the studies must agree and no run may appear twice.
+    pub fn merge(parts: &[Results]) -> Result<Self, StudyError> {
+        let Some(first) = parts.first() else {
+            return Err(file_error(Path::new("<mc-merge>"), "no study folders given"));
+        };
+        let mut info = first.info.clone();
+        info.shard = None;
+        let mut runs: BTreeMap<u64, StoredRow> = BTreeMap::new();
+        let mut curves = Vec::new();
+        for p in parts {
+            let mut other = p.info.clone();
+            other.shard = None;
+            if other != info || p.curves_header != first.curves_header {
+                return Err(file_error(Path::new(&p.info.scenario), "shards of different studies cannot be merged"));
+            }
+            for r in &p.runs {
+                if runs.insert(r.run, r.clone()).is_some() {
+                    return Err(file_error(Path::new("<mc-merge>"), format!("run {} appears in two folders", r.run)));
+                }
+            }
+            curves.extend(p.curves.iter().cloned());
+        }
+        curves.sort_by_key(|c| c.run);
+        Ok(Self { info, runs: runs.into_values().collect(), curves, curves_header: first.curves_header.clone() })
+    }
+}
+
+/// An [`EstimatorRecord`]-like view of one stored row, for the summary.
+pub fn parse_estimator_fields(fields: &[String], offset: usize) -> EstimatorRecord {
+    let f = |i: usize| fields.get(offset + i).and_then(|v| v.parse::<f64>().ok());
+    let mut rec = EstimatorRecord {
+        final_error: [f64::NAN; 7],
+        t5_s: [None; 7],
+        t1_s: [None; 7],
+        lambda_min: [f64::NAN; 4],
+        curves: Default::default(),
+    };
+    for p in 0..7 {
+        rec.final_error[p] = f(3 * p).unwrap_or(f64::NAN);
+        rec.t5_s[p] = f(3 * p + 1);
+        rec.t1_s[p] = f(3 * p + 2);
+    }
+    for b in 0..4 {
+        rec.lambda_min[b] = f(21 + b).unwrap_or(f64::NAN);
+    }
+    rec
+}

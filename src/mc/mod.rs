@@ -1,0 +1,497 @@
+//! Monte Carlo robustness studies: many runs of one scenario with sampled parameters, in parallel, deterministic
+//! whatever the thread count or sharding, resumable, mergeable.
+//!
+//! Run `i` draws every varied field from its own stream `rng::stream(run_seed(master, i), "monte_carlo/vary/<path>")`
+//! and flies with `run_seed(master, i)` for its sensors and signals. Runs are flown in batches of
+//! [`BATCH_SIZE`] consecutive indices, several vehicles in one rapier world; run `i` always sits at the origin of
+//! slot `i mod BATCH_SIZE`, and vehicles never interact, so a run's result depends on `(scenario, master seed, i)`
+//! only — not on `--jobs`, shards, resumption, or which other runs share its world.
+//!
+//! Output folder: `study.json` (what the study is, to refuse resuming another one), `runs.csv` (one row per run,
+//! streamed as batches finish, rewritten sorted by run index when the study is complete), `curves.csv` (each run's
+//! error curves at 2 Hz), `summary.json` and `summary.rrd` (computed from the two CSV files only, so a merged or
+//! resumed study gives the same summary as an uninterrupted one).
+
+pub mod files;
+pub mod spec;
+pub mod stats;
+pub mod summary_rrd;
+
+pub use spec::{AggregateExpectation, Distribution, MonteCarloSpec};
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::runner::{BATCH_SPACING_M, Outcome, RunOptions, RunResult, run_batch};
+use crate::scenario::Scenario;
+use crate::summary::{SUMMARY_FLOOR, relative_error, time_to_stay_within};
+
+/// Runs flown together in one rapier world.
+pub const BATCH_SIZE: u64 = 32;
+
+/// Interval of the stored error curves [s].
+pub const CURVE_INTERVAL_S: f64 = 0.5;
+
+/// Why a study could not be set up or its files handled.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The scenario has no `monte_carlo:` block.
+    #[error("{0}: the scenario has no monte_carlo: block")]
+    NoMonteCarlo(String),
+    /// A `vary:` entry or expectation is invalid.
+    #[error("{path}: monte_carlo.{field}: {reason}")]
+    Invalid {
+        /// Scenario file.
+        path: String,
+        /// Field path inside `monte_carlo`.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// A `--shard` argument is malformed.
+    #[error("--shard {0}: expected K/N with 1 ≤ K ≤ N")]
+    Shard(String),
+    /// An output file problem.
+    #[error("{path}: {reason}")]
+    File {
+        /// File.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+/// A slice of the runs: shard `index` (1-based) of `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// 1-based shard number.
+    pub index: u64,
+    /// Number of shards.
+    pub count: u64,
+}
+
+impl Shard {
+    /// Parses `K/N`.
+    pub fn parse(text: &str) -> Result<Self, StudyError> {
+        let bad = || StudyError::Shard(text.to_owned());
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    /// The run indices of this shard out of `runs`: a contiguous slice.
+    pub fn range(&self, runs: u64) -> std::ops::Range<u64> {
+        let lo = (self.index - 1) * runs / self.count;
+        let hi = self.index * runs / self.count;
+        lo..hi
+    }
+}
+
+/// A validated study: the base scenario (with every sensor setting spelled out so paths under it exist) and its
+/// Monte Carlo block.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// Base scenario.
+    pub scenario: Scenario,
+    /// Its text, as read (stored in `study.json` by hash).
+    pub scenario_text: String,
+    /// The Monte Carlo block.
+    pub spec: MonteCarloSpec,
+    /// Total number of runs.
+    pub runs: u64,
+    /// Master seed.
+    pub master_seed: u64,
+    base_value: serde_json::Value,
+}
+
+/// What one run produced, as stored in `runs.csv` and `curves.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRecord {
+    /// Run index.
+    pub run: u64,
+    /// Run seed.
+    pub seed: u64,
+    /// Sampled value of each varied field, in `vary` order.
+    pub values: Vec<f64>,
+    /// `completed`, `crashed`, `diverged` or `invalid`.
+    pub outcome: String,
+    /// Reason of a non-completed outcome.
+    pub reason: String,
+    /// Flown duration [s].
+    pub duration_s: f64,
+    /// Per estimator (scenario order).
+    pub estimators: Vec<EstimatorRecord>,
+}
+
+/// One estimator's figures in one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatorRecord {
+    /// Final relative error per parameter (floor 1 for near-zero truth); NaN if it never ran.
+    pub final_error: [f64; 7],
+    /// Time from which the error stays within 5 % [s].
+    pub t5_s: [Option<f64>; 7],
+    /// Time from which the error stays within 1 % [s].
+    pub t1_s: [Option<f64>; 7],
+    /// Final λmin per block.
+    pub lambda_min: [f64; 4],
+    /// |relative error| at k · [`CURVE_INTERVAL_S`], per parameter.
+    pub curves: [Vec<f64>; 7],
+}
+
+impl Study {
+    /// Builds a study from a validated scenario; `path` names the file in errors.
+    pub fn new(
+        scenario: &Scenario,
+        scenario_text: &str,
+        path: &str,
+        runs_override: Option<u64>,
+    ) -> Result<Self, StudyError> {
+        let spec = scenario.monte_carlo.clone().ok_or_else(|| StudyError::NoMonteCarlo(path.to_owned()))?;
+        let invalid = |field: String, reason: String| StudyError::Invalid { path: path.to_owned(), field, reason };
+        let mut materialised = scenario.clone();
+        materialised.sensors.imu = Some(scenario.sensors.imu_base());
+        materialised.sensors.mocap = Some(scenario.sensors.mocap_base());
+        materialised.monte_carlo = None;
+        let mut base_value = serde_json::to_value(&materialised)
+            .map_err(|e| invalid("vary".into(), format!("cannot address the scenario's fields: {e}")))?;
+        for (field, dist) in &spec.vary {
+            let at = format!("vary.{field:?}");
+            if field.starts_with("physics.") || field == "seed" || field.starts_with("monte_carlo") {
+                return Err(invalid(at, "physics settings, the seed and monte_carlo itself cannot vary".into()));
+            }
+            dist.validate().map_err(|r| invalid(at.clone(), r))?;
+            spec::numeric_field(&mut base_value, field).map_err(|r| invalid(at, r))?;
+        }
+        let names: std::collections::HashSet<&str> = scenario.estimators.iter().map(|e| e.name.as_str()).collect();
+        for (i, e) in spec.expect.iter().enumerate() {
+            let at = format!("expect[{i}]");
+            match e {
+                AggregateExpectation::ShareWithin { estimator, min_share, tolerance_percent, .. } => {
+                    if !names.contains(estimator.as_str()) {
+                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
+                    }
+                    if !(0.0..=1.0).contains(min_share) || tolerance_percent.is_nan() || *tolerance_percent <= 0.0 {
+                        return Err(invalid(at, "needs 0 ≤ min_share ≤ 1 and tolerance_percent > 0".into()));
+                    }
+                }
+                AggregateExpectation::MedianErrorBelow { estimator, percent, .. } => {
+                    if !names.contains(estimator.as_str()) {
+                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
+                    }
+                    if percent.is_nan() || *percent <= 0.0 {
+                        return Err(invalid(at, "needs percent > 0".into()));
+                    }
+                }
+                AggregateExpectation::MaxFailureShare { max_share } => {
+                    if !(0.0..=1.0).contains(max_share) {
+                        return Err(invalid(at, "needs 0 ≤ max_share ≤ 1".into()));
+                    }
+                }
+            }
+        }
+        let runs = runs_override.unwrap_or(spec.runs);
+        if runs == 0 {
+            return Err(invalid("runs".into(), "must be ≥ 1".into()));
+        }
+        Ok(Self {
+            master_seed: spec.master_seed.unwrap_or(scenario.seed),
+            scenario: materialised,
+            scenario_text: scenario_text.to_owned(),
+            spec,
+            runs,
+            base_value,
+        })
+    }
+
+    /// Names of the varied fields, in order.
+    pub fn varied(&self) -> Vec<String> {
+        self.spec.vary.keys().cloned().collect()
+    }
+
+    /// Estimator names, in order.
+    pub fn estimator_names(&self) -> Vec<String> {
+        self.scenario.estimators.iter().map(|e| e.name.clone()).collect()
+    }
+
+    /// Seed of run `i`.
+    pub fn run_seed(&self, i: u64) -> u64 {
+        quadest_sim::rng::run_seed(self.master_seed, i)
+    }
+
+    /// The scenario of run `i` and its sampled values, or why the draw is not a valid scenario.
+    pub fn sample(&self, i: u64) -> (Vec<f64>, Result<Scenario, String>) {
+        let seed = self.run_seed(i);
+        let mut value = self.base_value.clone();
+        let mut values = Vec::with_capacity(self.spec.vary.len());
+        let mut problem = None;
+        for (field, dist) in &self.spec.vary {
+            let mut rng = quadest_sim::rng::stream(seed, &format!("monte_carlo/vary/{field}"));
+            let x = dist.sample(&mut rng);
+            values.push(x);
+            if let Err(e) = spec::set_numeric_field(&mut value, field, x)
+                && problem.is_none()
+            {
+                problem = Some(e);
+            }
+        }
+        if let Some(p) = problem {
+            return (values, Err(p));
+        }
+        let scenario = serde_json::from_value::<Scenario>(value)
+            .map_err(|e| e.to_string())
+            .and_then(|s| s.validate("sampled").map(|()| s).map_err(|e| e.to_string()));
+        (values, scenario)
+    }
+
+    fn curve_points(&self) -> usize {
+        (self.scenario.duration_s / CURVE_INTERVAL_S + 1e-9).floor() as usize
+    }
+
+    fn record(&self, i: u64, values: Vec<f64>, result: Result<RunResult, String>) -> RunRecord {
+        let n_est = self.scenario.estimators.len();
+        let points = self.curve_points();
+        let empty = || EstimatorRecord {
+            final_error: [f64::NAN; 7],
+            t5_s: [None; 7],
+            t1_s: [None; 7],
+            lambda_min: [f64::NAN; 4],
+            curves: std::array::from_fn(|_| vec![f64::NAN; points]),
+        };
+        match result {
+            Err(reason) => RunRecord {
+                run: i,
+                seed: self.run_seed(i),
+                values,
+                outcome: "invalid".into(),
+                reason,
+                duration_s: 0.0,
+                estimators: (0..n_est).map(|_| empty()).collect(),
+            },
+            Ok(r) => {
+                let (outcome, reason) = match &r.outcome {
+                    Outcome::Completed => ("completed".to_owned(), String::new()),
+                    o @ (Outcome::Crashed { .. } | Outcome::Diverged { .. }) => (o.label().to_owned(), o.to_string()),
+                };
+                let estimators = r
+                    .estimators
+                    .iter()
+                    .map(|e| {
+                        let mut rec = empty();
+                        if let Some(last) = e.history.last() {
+                            for p in 0..7 {
+                                rec.final_error[p] = relative_error(last.estimate[p], last.truth[p], SUMMARY_FLOOR);
+                                rec.t5_s[p] = time_to_stay_within(e, p, 0.05);
+                                rec.t1_s[p] = time_to_stay_within(e, p, 0.01);
+                            }
+                        }
+                        rec.lambda_min = e.lambda_min;
+                        let mut cursor = 0;
+                        for k in 0..points {
+                            let t = (k + 1) as f64 * CURVE_INTERVAL_S;
+                            while cursor < e.history.len() && e.history[cursor].time_s <= t + 1e-9 {
+                                cursor += 1;
+                            }
+                            if cursor > 0 && t <= r.stats.duration_s + 1e-9 {
+                                let h = &e.history[cursor - 1];
+                                for p in 0..7 {
+                                    rec.curves[p][k] = relative_error(h.estimate[p], h.truth[p], SUMMARY_FLOOR);
+                                }
+                            }
+                        }
+                        rec
+                    })
+                    .collect();
+                RunRecord {
+                    run: i,
+                    seed: self.run_seed(i),
+                    values,
+                    outcome,
+                    reason,
+                    duration_s: r.stats.duration_s,
+                    estimators,
+                }
+            }
+        }
+    }
+
+    /// Flies the runs `indices` (sorted) in batches, calling `done` with each batch's records as it finishes.
+    /// Returns the number of vehicle-steps flown.
+    pub fn fly(&self, indices: &[u64], jobs: usize, done: &(dyn Fn(Vec<RunRecord>) + Sync)) -> Result<u64, StudyError> {
+        let mut batches: Vec<Vec<u64>> = Vec::new();
+        for &i in indices {
+            match batches.last_mut() {
+                Some(b) if b.first().is_some_and(|f| f / BATCH_SIZE == i / BATCH_SIZE) => b.push(i),
+                _ => batches.push(vec![i]),
+            }
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs.max(1))
+            .build()
+            .map_err(|e| StudyError::File { path: PathBuf::from("<thread pool>"), reason: e.to_string() })?;
+        let steps = Mutex::new(0_u64);
+        pool.install(|| {
+            batches.par_iter().for_each(|batch| {
+                let mut records: Vec<Option<RunRecord>> = vec![None; batch.len()];
+                let mut flyable: Vec<(usize, Vec<f64>, Scenario)> = Vec::new();
+                for (k, &i) in batch.iter().enumerate() {
+                    let (values, scenario) = self.sample(i);
+                    match scenario {
+                        Ok(s) => flyable.push((k, values, s)),
+                        Err(reason) => records[k] = Some(self.record(i, values, Err(reason))),
+                    }
+                }
+                let runs: Vec<(&Scenario, RunOptions)> = flyable
+                    .iter()
+                    .map(|(k, _, s)| (s, RunOptions { run_seed: self.run_seed(batch[*k]), ..RunOptions::default() }))
+                    .collect();
+                let origins: Vec<Vector3<f64>> = flyable
+                    .iter()
+                    .map(|(k, _, _)| Vector3::new((batch[*k] % BATCH_SIZE) as f64 * BATCH_SPACING_M, 0.0, 0.0))
+                    .collect();
+                match run_batch(&runs, &origins) {
+                    Ok(results) => {
+                        let mut flown = 0;
+                        for ((k, values, _), result) in flyable.into_iter().zip(results) {
+                            flown += (result.stats.duration_s * self.scenario.physics.rate_hz).round() as u64;
+                            records[k] = Some(self.record(batch[k], values, Ok(result)));
+                        }
+                        if let Ok(mut s) = steps.lock() {
+                            *s += flown;
+                        }
+                    }
+                    Err(e) => {
+                        for (k, values, _) in flyable {
+                            records[k] = Some(self.record(batch[k], values, Err(e.to_string())));
+                        }
+                    }
+                }
+                done(records.into_iter().flatten().collect());
+            })
+        });
+        Ok(steps.into_inner().unwrap_or(0))
+    }
+}
+
+/// Folder layout of a study.
+#[derive(Debug, Clone)]
+pub struct StudyDir {
+    /// The folder.
+    pub dir: PathBuf,
+}
+
+impl StudyDir {
+    /// `dir/runs.csv`.
+    pub fn runs_csv(&self) -> PathBuf {
+        self.dir.join("runs.csv")
+    }
+    /// `dir/curves.csv`.
+    pub fn curves_csv(&self) -> PathBuf {
+        self.dir.join("curves.csv")
+    }
+    /// `dir/study.json`.
+    pub fn study_json(&self) -> PathBuf {
+        self.dir.join("study.json")
+    }
+    /// `dir/summary.json`.
+    pub fn summary_json(&self) -> PathBuf {
+        self.dir.join("summary.json")
+    }
+    /// `dir/summary.rrd`.
+    pub fn summary_rrd(&self) -> PathBuf {
+        self.dir.join("summary.rrd")
+    }
+    /// The folder as a path.
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+}
+
+/// What a study run did.
+#[derive(Debug, Clone)]
+pub struct StudyReport {
+    /// All rows now in the folder, sorted.
+    pub results: files::Results,
+    /// The summary written to `summary.json`.
+    pub summary: stats::StudySummary,
+    /// Verdicts of the aggregate expectations.
+    pub verdicts: Vec<crate::summary::Verdict>,
+    /// Runs flown by this invocation.
+    pub runs_flown: usize,
+    /// Vehicle-steps flown by this invocation.
+    pub vehicle_steps: u64,
+    /// Wall time of the flying [s].
+    pub wall_s: f64,
+}
+
+/// Flies the runs of `shard` (all when `None`) not yet in `dir` (with `resume`), streaming rows as batches finish,
+/// then writes the sorted files, `summary.json` and `summary.rrd`. `progress(done, total)` is called after each
+/// batch.
+pub fn run_study(
+    study: &Study,
+    dir: &StudyDir,
+    jobs: usize,
+    shard: Option<Shard>,
+    resume: bool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<StudyReport, StudyError> {
+    let range = shard.map_or(0..study.runs, |s| s.range(study.runs));
+    let (appender, done) = files::Appender::open(study, dir, shard, resume)?;
+    let done: std::collections::HashSet<u64> = done.into_iter().collect();
+    let todo: Vec<u64> = range.filter(|i| !done.contains(i)).collect();
+    let total = todo.len();
+    let appender = Mutex::new(appender);
+    let failure: Mutex<Option<StudyError>> = Mutex::new(None);
+    let finished = Mutex::new(0_usize);
+    let started = std::time::Instant::now();
+    let steps = study.fly(&todo, jobs, &|records| {
+        let n = records.len();
+        if let Ok(mut a) = appender.lock()
+            && let Err(e) = a.append(&records)
+            && let Ok(mut f) = failure.lock()
+        {
+            f.get_or_insert(e);
+        }
+        if let Ok(mut f) = finished.lock() {
+            *f += n;
+            progress(*f, total);
+        }
+    })?;
+    let wall_s = started.elapsed().as_secs_f64();
+    if let Some(e) = failure.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    drop(appender);
+    let report = finalise(dir, &study.spec.expect)?;
+    Ok(StudyReport { runs_flown: total, vehicle_steps: steps, wall_s, ..report })
+}
+
+/// Rewrites a study folder's files sorted and writes its summaries; judges `expect`.
+pub fn finalise(dir: &StudyDir, expect: &[AggregateExpectation]) -> Result<StudyReport, StudyError> {
+    let results = files::Results::read(dir)?;
+    results.write_sorted(dir)?;
+    let summary = stats::StudySummary::of(&results);
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| StudyError::File { path: dir.summary_json(), reason: e.to_string() })?;
+    crate::recording::write_atomically(&dir.summary_json(), format!("{json}\n").as_bytes())
+        .map_err(|e| StudyError::File { path: dir.summary_json(), reason: e.to_string() })?;
+    summary_rrd::write(&dir.summary_rrd(), &results)?;
+    let verdicts = summary.evaluate(expect, &results);
+    Ok(StudyReport { results, summary, verdicts, runs_flown: 0, vehicle_steps: 0, wall_s: 0.0 })
+}
+
+/// Merges shard folders `parts` into `out` and finalises it (the merged folder equals the unsharded study's).
+pub fn merge(parts: &[StudyDir], out: &StudyDir, expect: &[AggregateExpectation]) -> Result<StudyReport, StudyError> {
+    let read: Vec<files::Results> = parts.iter().map(files::Results::read).collect::<Result<_, _>>()?;
+    let merged = files::Results::merge(&read)?;
+    std::fs::create_dir_all(out.path())
+        .map_err(|e| StudyError::File { path: out.dir.clone(), reason: e.to_string() })?;
+    merged.info.write(&out.study_json())?;
+    merged.write_sorted(out)?;
+    finalise(out, expect)
+}
