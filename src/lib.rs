@@ -9,6 +9,7 @@
     reason = "units are written in brackets ([s], [m/s]); these doc comments also become JSON-Schema descriptions, where escapes would show"
 )]
 
+pub mod bench;
 pub mod mc;
 pub mod recording;
 pub mod runner;

@@ -13,6 +13,7 @@
 )]
 
 pub mod attitude_filter;
+pub mod bench;
 pub mod controller;
 pub mod convert;
 pub mod mocap;

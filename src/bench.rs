@@ -1,0 +1,158 @@
+//! `quadest bench`: the performance figures of the issues, measured side by side in one process so they can be
+//! quoted as ratios on a shared, noisy machine. Every workload is repeated in interleaved rounds and the median of
+//! the rounds is reported.
+
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::time::Instant;
+
+use nalgebra::{Vector3, Vector4};
+use quadest_sim::bench::BareRapier;
+use quadest_sim::controller::Setpoint;
+use quadest_sim::rig::{Rig, RigConfig, nav_from_truth};
+use quadest_sim::world::{InitialState, World, WorldConfig};
+
+use crate::runner::{RunOptions, run};
+use crate::scenario::Scenario;
+
+/// The full-pipeline workload: datasheet MPU-6050 and mocap, controller on sensors, the paper's adaptive
+/// estimator at 200 Hz, a figure-8, 10 s at 1 kHz, recording off.
+pub const BENCH_SCENARIO: &str = "name: bench
+duration_s: 10
+seed: 5
+controller: {feedback: sensors}
+excitation:
+  reference:
+    - {kind: figure8, centre_world_m: [0, 0, 1.5], amplitude_x_m: 1.0, amplitude_y_m: 0.5, period_s: 8, ramp_s: 2}
+estimators:
+  - {name: adaptive, law: {kind: adaptive, gain: 10, forgetting_per_s: 1}}
+monte_carlo:
+  runs: 64
+  vary:
+    vehicle.mass_kg: {uniform: [0.22, 0.28]}
+";
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn time<F: FnMut()>(mut f: F) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
+}
+
+fn closed_loop(steps: usize) {
+    let Ok(mut world) = World::new(WorldConfig::default()) else { return };
+    let mut config = RigConfig::table1();
+    config.initial = InitialState::at_rest(Vector3::new(0.0, 0.0, 1.0));
+    config.start_in_hover = true;
+    let Ok(mut rig) = Rig::new(&mut world, &config, Vector3::zeros()) else { return };
+    for _ in 0..steps {
+        let t = world.time_s();
+        let Ok(state) = world.state(rig.id()) else { return };
+        let nav = nav_from_truth(state);
+        let sp = Setpoint {
+            position_world_m: Vector3::new(t.sin(), 0.5 * (2.0 * t).sin(), 1.0),
+            ..Setpoint::hold(Vector3::new(0.0, 0.0, 1.0))
+        };
+        let _ = rig.command(&mut world, &nav, &sp, &Vector4::zeros(), &Vector3::zeros());
+        world.step();
+    }
+    black_box(world.state(rig.id()).ok());
+}
+
+/// Runs every workload `rounds` times (interleaved) and returns the report.
+pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
+    let scenario = Scenario::from_yaml(BENCH_SCENARIO, "<bench>").map_err(|e| e.to_string())?;
+    let mut study = crate::mc::Study::new(&scenario, BENCH_SCENARIO, "<bench>", Some(mc_runs)).map_err(|e| e.to_string())?;
+    study.scenario.recording.rate_hz = 100.0;
+    let steps = 10_000_usize;
+    let steps_per_run = (scenario.duration_s * scenario.physics.rate_hz) as f64;
+    let indices: Vec<u64> = (0..mc_runs).collect();
+    let record_path = std::env::temp_dir().join(format!("quadest-bench-{}.rrd", std::process::id()));
+    let mut bare1 = Vec::new();
+    let mut bare32 = Vec::new();
+    let mut closed = Vec::new();
+    let mut pipeline = Vec::new();
+    let mut recorded = Vec::new();
+    let mut mc = [Vec::new(), Vec::new()];
+    for _ in 0..rounds.max(1) {
+        let mut r1 = BareRapier::new(1);
+        bare1.push(time(|| (0..steps).for_each(|_| r1.step())) / steps as f64);
+        let mut r32 = BareRapier::new(32);
+        bare32.push(time(|| (0..steps / 8).for_each(|_| r32.step())) / (steps / 8 * 32) as f64);
+        closed.push(time(|| closed_loop(steps)) / steps as f64);
+        let options = RunOptions { run_seed: 5, ..RunOptions::default() };
+        pipeline.push(time(|| drop(black_box(run(&scenario, options)))) / steps_per_run);
+        let mut failed = None;
+        recorded.push(
+            time(|| {
+                let result = run(&scenario, RunOptions { record: true, ..options });
+                if let Ok(r) = result {
+                    let meta = crate::trace::RecordingMeta { scenario_name: "bench".into(), ..Default::default() };
+                    if let Err(e) = crate::recording::write_rrd(&record_path, &r.trace, &meta) {
+                        failed = Some(e.to_string());
+                    }
+                }
+            }) / steps_per_run,
+        );
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        for (k, jobs) in [1_usize, 2].iter().enumerate() {
+            let mut flown = 0;
+            let secs = time(|| flown = study.fly(&indices, *jobs, &|_| {}).unwrap_or(0));
+            mc[k].push(flown as f64 / secs);
+        }
+    }
+    let _ = std::fs::remove_file(&record_path);
+    let (bare1, bare32, closed) = (median(bare1), median(bare32), median(closed));
+    let (pipeline, recorded) = (median(pipeline), median(recorded));
+    let (mc1, mc2) = (median(mc[0].clone()), median(mc[1].clone()));
+    let us = |s: f64| s * 1e6;
+    let mut out = String::new();
+    let _ = writeln!(out, "quadest bench: medians of {rounds} interleaved rounds (one process, same load)");
+    let _ = writeln!(out, "bare rapier step, 1 body                      {:>8.3} µs/step", us(bare1));
+    let _ = writeln!(
+        out,
+        "bare rapier step, 32 bodies in one world      {:>8.3} µs/body-step ({:.2}× the lone body)",
+        us(bare32),
+        bare32 / bare1
+    );
+    let _ = writeln!(
+        out,
+        "closed loop (rapier + rotors + controller)    {:>8.3} µs/step ({:.2}× bare rapier)",
+        us(closed),
+        closed / bare1
+    );
+    let _ = writeln!(
+        out,
+        "full pipeline, one run (+ MPU-6050, mocap,    {:>8.3} µs/step ({:.2}× bare rapier, {:.0}× real time)",
+        us(pipeline),
+        pipeline / bare1,
+        1e-3 / pipeline
+    );
+    let _ = writeln!(out, "  attitude filter, adaptive estimator)");
+    let _ = writeln!(
+        out,
+        "same run recorded at 100 Hz + write_rrd       {:>8.3} µs/step ({:.2}× the run without recording)",
+        us(recorded),
+        recorded / pipeline
+    );
+    let _ = writeln!(
+        out,
+        "Monte Carlo, {mc_runs} runs batched, --jobs 1        {:>10.0} vehicle-steps/s ({:.2} µs/vehicle-step, {:.2}× bare rapier)",
+        mc1,
+        1e6 / mc1,
+        (1.0 / mc1) / bare1
+    );
+    let _ = writeln!(
+        out,
+        "Monte Carlo, {mc_runs} runs batched, --jobs 2        {:>10.0} vehicle-steps/s ({:.2}× --jobs 1)",
+        mc2,
+        mc2 / mc1
+    );
+    Ok(out)
+}

@@ -1,0 +1,42 @@
+//! Every shipped Monte Carlo study (`studies/*.yaml`) runs and meets its aggregate expectations — one test each —
+//! and its base scenario, flown once, meets its own `expect:` entries too.
+
+#![allow(clippy::unwrap_used, reason = "integration test: a panic is the failure report")]
+
+use std::path::PathBuf;
+
+use quadest::mc::{Study, StudyDir, run_study};
+use quadest::scenario::Scenario;
+
+fn check(name: &str) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("studies").join(format!("{name}.yaml"));
+    let (scenario, text) = Scenario::from_file(&path).unwrap();
+    let study = Study::new(&scenario, &text, name, None).unwrap();
+    assert!(!study.spec.expect.is_empty(), "{name} has no aggregate expectations");
+    let dir = StudyDir { dir: std::env::temp_dir().join(format!("quadest-study-{}-{name}", std::process::id())) };
+    let _ = std::fs::remove_dir_all(&dir.dir);
+    let report = run_study(&study, &dir, 2, None, false, &|_, _| {}).unwrap();
+    let failed: Vec<_> = report.verdicts.iter().filter(|v| !v.passed).map(|v| v.message.clone()).collect();
+    assert!(failed.is_empty(), "study {name} failed:\n{}\n{}", failed.join("\n"), report.summary.render());
+    assert_eq!(report.summary.runs_done as u64, study.runs);
+    assert!(dir.summary_rrd().exists() && dir.summary_json().exists());
+}
+
+#[test]
+fn mc_mpu6050_noise() {
+    check("mc-mpu6050-noise");
+}
+
+#[test]
+fn mc_vehicle_spread() {
+    check("mc-vehicle-spread");
+}
+
+#[test]
+fn every_shipped_study_has_a_test() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("studies");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let stem = entry.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned();
+        assert!(["mc-mpu6050-noise", "mc-vehicle-spread"].contains(&stem.as_str()), "studies/{stem} has no test");
+    }
+}
