@@ -533,8 +533,10 @@ impl<'s> Flight<'s> {
                 reason: format!("left the {} m arena", safety.max_distance_m),
             });
         }
-        let tilt_deg = (truth.world_from_body * Vector3::z()).z.clamp(-1.0, 1.0).acos().to_degrees();
-        if tilt_deg > safety.max_tilt_deg {
+        // cos(tilt) is the world z component of the body z axis; compare cosines (no acos per step).
+        let cos_tilt = (truth.world_from_body * Vector3::z()).z;
+        if cos_tilt < safety.max_tilt_deg.to_radians().cos() {
+            let tilt_deg = cos_tilt.clamp(-1.0, 1.0).acos().to_degrees();
             return Some(Outcome::Crashed { time_s: t, reason: format!("tilted {tilt_deg:.0}° (flipped)") });
         }
         let gear_clearance_m = truth.position_world_m.z - self.vehicle.landing_gear_height_m;

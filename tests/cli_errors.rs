@@ -135,3 +135,12 @@ fn unknown_subcommand_is_a_usage_error() {
     let out = Command::new(QUADEST).arg("fly").output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn sensor_rate_above_the_physics_rate() {
+    assert_rejected(
+        "sensor-rate",
+        b"name: x\nduration_s: 5\nsensors:\n  mocap: {rate_hz: 2000}\n",
+        &["sensors.mocap", "rate_hz", "2000"],
+    );
+}

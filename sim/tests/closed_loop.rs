@@ -87,3 +87,32 @@ fn same_flight_twice_is_bit_identical() {
         assert_eq!(x, y, "histories differ at t = {} s", x.time_s);
     }
 }
+
+/// The reference module's circle (and its ramp-in), flown by the controller: RMS error under 5 cm at 1.5 m/s.
+#[test]
+fn tracks_a_circle_from_the_reference_module() {
+    use quadest_sim::trajectory::{CircleConfig, Reference, ReferenceConfig, TrajectoryConfig};
+    let circle = CircleConfig { ramp_s: 3.0, ..CircleConfig::new([0.0, 0.0, 2.0], 1.5, 6.0) };
+    let reference = Reference::new(&ReferenceConfig::single(TrajectoryConfig::Circle(circle))).unwrap();
+    let to_setpoint = |t: f64| {
+        let p = reference.sample(t);
+        Setpoint {
+            position_world_m: p.position_world_m,
+            velocity_world_m_s: p.velocity_world_m_s,
+            acceleration_world_m_s2: p.acceleration_world_m_s2,
+            jerk_world_m_s3: p.jerk_world_m_s3,
+            yaw_rad: p.yaw_rad,
+            yaw_rate_rad_s: p.yaw_rate_rad_s,
+        }
+    };
+    let start = reference.sample(0.0).position_world_m;
+    let history = fly(15.0, start, to_setpoint);
+    let tracked: Vec<_> = history.iter().filter(|(_, s)| s.time_s > 6.0).collect();
+    let rms = (tracked.iter().map(|(sp, s)| (s.position_world_m - sp.position_world_m).norm_squared()).sum::<f64>()
+        / tracked.len() as f64)
+        .sqrt();
+    let speed = tracked.iter().map(|(_, s)| s.velocity_world_m_s.norm()).sum::<f64>() / tracked.len() as f64;
+    println!("circle: mean speed {speed:.3} m/s, RMS error {:.2} mm", rms * 1e3);
+    assert!(speed > 1.4, "mean speed {speed}");
+    assert!(rms < 0.05, "RMS position error {rms} m");
+}

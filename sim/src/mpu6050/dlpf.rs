@@ -192,6 +192,20 @@ fn solve_natural_hz(bandwidth_hz: f64, rho: f64, sample_rate_hz: f64) -> f64 {
 }
 
 impl DlpfDesign {
+    /// Like [`DlpfDesign::for_config`], solved once per process and then looked up (a Monte Carlo study builds
+    /// thousands of devices; the design depends on `sensor` and `dlpf_cfg` only).
+    pub fn cached(sensor: DlpfSensor, dlpf_cfg: u8) -> Option<Self> {
+        static TABLE: std::sync::OnceLock<[[Option<DlpfDesign>; 7]; 2]> = std::sync::OnceLock::new();
+        let table = TABLE.get_or_init(|| {
+            [DlpfSensor::Gyro, DlpfSensor::Accel].map(|s| std::array::from_fn(|cfg| Self::for_config(s, cfg as u8)))
+        });
+        let row = match sensor {
+            DlpfSensor::Gyro => &table[0],
+            DlpfSensor::Accel => &table[1],
+        };
+        row.get(usize::from(dlpf_cfg)).copied().flatten()
+    }
+
     /// The filter modelling `sensor` at register value `dlpf_cfg` (0–6), or `None` for other values.
     ///
     /// Deterministic: the same inputs give the same coefficients. Cost ≈ 0.1 ms (done once per device).

@@ -724,8 +724,8 @@ impl Mpu6050 {
         let bias_every = (gyro_rate_hz / INTERNAL_RATE_HZ).round().max(1.0) as u64;
         let accel_rate_hz = if terms.dlpf { INTERNAL_RATE_HZ } else { gyro_rate_hz };
         let on = |flag: bool, v: f64| if flag { v } else { 0.0 };
-        let gyro_design = DlpfDesign::for_config(DlpfSensor::Gyro, config.dlpf_cfg);
-        let accel_design = DlpfDesign::for_config(DlpfSensor::Accel, config.dlpf_cfg);
+        let gyro_design = DlpfDesign::cached(DlpfSensor::Gyro, config.dlpf_cfg);
+        let accel_design = DlpfDesign::cached(DlpfSensor::Accel, config.dlpf_cfg);
         let sensor_from_body = config.sensor_from_body();
         let lever_arm_body_m = Vector3::from(config.lever_arm_body_m);
         Ok(Self {
