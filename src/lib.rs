@@ -10,6 +10,7 @@
 )]
 
 pub mod bench;
+pub mod flightlog;
 pub mod mc;
 pub mod recording;
 pub mod runner;
