@@ -16,15 +16,17 @@ pub fn relative_error(estimate: f64, truth: f64, floor: f64) -> f64 {
 pub const SUMMARY_FLOOR: f64 = 1.0;
 
 /// Time from which the error of parameter `i` stays within `tolerance` (relative, floor [`SUMMARY_FLOOR`]) to the
-/// end of the history; `None` when it is outside at the end.
+/// end of the history; `None` when it is outside at the end (or the truth is unknown, NaN, as in a replayed log
+/// without truth columns).
 pub fn time_to_stay_within(run: &EstimatorRun, i: usize, tolerance: f64) -> Option<f64> {
     let last = run.history.last()?;
-    if relative_error(last.estimate[i], last.truth[i], SUMMARY_FLOOR) > tolerance {
+    let outside = |err: f64| err.is_nan() || err > tolerance;
+    if outside(relative_error(last.estimate[i], last.truth[i], SUMMARY_FLOOR)) {
         return None;
     }
     let mut since = run.history.first()?.time_s;
     for p in &run.history {
-        if relative_error(p.estimate[i], p.truth[i], SUMMARY_FLOOR) > tolerance {
+        if outside(relative_error(p.estimate[i], p.truth[i], SUMMARY_FLOOR)) {
             since = f64::NAN;
         } else if since.is_nan() {
             since = p.time_s;
@@ -54,8 +56,13 @@ pub struct SummaryRow {
 
 /// Summary rows for every estimator and parameter.
 pub fn rows(result: &RunResult) -> Vec<SummaryRow> {
+    estimator_rows(&result.estimators)
+}
+
+/// Summary rows for every estimator and parameter of `estimators` (a run's or a replay's).
+pub fn estimator_rows(estimators: &[EstimatorRun]) -> Vec<SummaryRow> {
     let mut rows = Vec::new();
-    for run in &result.estimators {
+    for run in estimators {
         for (i, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
             let (truth, estimate) =
                 run.history.last().map(|p| (p.truth[i], p.estimate[i])).unwrap_or((f64::NAN, f64::NAN));
@@ -96,26 +103,45 @@ pub fn render(scenario: &Scenario, result: &RunResult, verdicts: &[Verdict]) -> 
         s.saturation_roll_pitch_s,
         s.saturation_collective_s
     );
-    if !result.estimators.is_empty() {
+    out.push_str(&render_estimators(&result.estimators));
+    for v in verdicts {
+        let _ = writeln!(out, "{} {}", if v.passed { "PASS" } else { "FAIL" }, v.message);
+    }
+    out
+}
+
+/// The estimator part of the summary (table and excitation lines; nothing without estimators), shared by
+/// `quadest run` and `quadest replay`. Unknown truth (NaN) reads `n/a`.
+pub fn render_estimators(estimators: &[EstimatorRun]) -> String {
+    let mut out = String::new();
+    if !estimators.is_empty() {
         let _ = writeln!(
             out,
             "{:<16} {:<5} {:>10} {:>10} {:>9} {:>8} {:>8}",
             "estimator", "param", "truth", "estimate", "error", "t<5% s", "t<1% s"
         );
-        for row in rows(result) {
-            let _ = writeln!(
-                out,
-                "{:<16} {:<5} {:>10.4} {:>10.4} {:>8.2}% {:>8} {:>8}",
-                row.estimator,
-                row.param,
-                row.truth,
-                row.estimate,
-                row.relative_error * 100.0,
-                fmt_time(row.t_5_percent_s),
-                fmt_time(row.t_1_percent_s)
-            );
+        for row in estimator_rows(estimators) {
+            if row.truth.is_finite() {
+                let _ = writeln!(
+                    out,
+                    "{:<16} {:<5} {:>10.4} {:>10.4} {:>8.2}% {:>8} {:>8}",
+                    row.estimator,
+                    row.param,
+                    row.truth,
+                    row.estimate,
+                    row.relative_error * 100.0,
+                    fmt_time(row.t_5_percent_s),
+                    fmt_time(row.t_1_percent_s)
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    "{:<16} {:<5} {:>10} {:>10.4} {:>9} {:>8} {:>8}",
+                    row.estimator, row.param, "n/a", row.estimate, "n/a", "n/a", "n/a"
+                );
+            }
         }
-        for run in &result.estimators {
+        for run in estimators {
             let blocks: Vec<String> = ["a1", "a2_a3", "a4_a5", "a6_a7"]
                 .iter()
                 .enumerate()
@@ -127,9 +153,6 @@ pub fn render(scenario: &Scenario, result: &RunResult, verdicts: &[Verdict]) -> 
             let diverged = if run.diverged { " — DIVERGED" } else { "" };
             let _ = writeln!(out, "excitation {}: {}{diverged}", run.name, blocks.join("; "));
         }
-    }
-    for v in verdicts {
-        let _ = writeln!(out, "{} {}", if v.passed { "PASS" } else { "FAIL" }, v.message);
     }
     out
 }

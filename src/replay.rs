@@ -1,0 +1,401 @@
+//! Replay of a flight log through the estimators of a scenario — the paper's experimental path (logged samples of a
+//! real flight fed to the estimator), and the check that a simulated run's exported log gives the same estimates.
+//!
+//! [`load_estimators`] reads the `estimators:` section of a YAML file: a full scenario (its estimators are taken,
+//! every other key is ignored and not validated) or an estimators-only file (`estimators:` plus, optionally,
+//! `name`, `physics.gravity_m_s2` and anything else, ignored). [`replay`] feeds every row of a [`FlightLog`] to each
+//! estimator in time order, exactly as the runner does while the vehicle is airborne: one update per row, an
+//! estimator that refuses a sample or produces a non-finite estimate is marked diverged and stops there. The
+//! histories are [`EstimatorRun`]s, so [`crate::summary`] renders them like a live run's; errors against truth need
+//! the log's `truth_a*` columns (without them truth is NaN and the summary says `n/a`).
+
+use std::path::Path;
+
+use quadest_estimator::Estimator;
+use serde::Deserialize;
+
+use crate::flightlog::{FlightLog, format_f64, write_atomically};
+use crate::runner::{EstimatePoint, EstimatorRun};
+use crate::scenario::{EstimatorSpec, ScenarioError};
+use crate::trace::{EstimatorTrace, Trace};
+
+/// Gravity used when neither the log, the command line nor the estimators file gives one [m/s²].
+pub const DEFAULT_GRAVITY_M_S2: f64 = 9.81;
+
+/// The estimators of a YAML file, and what else a replay takes from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatorsFile {
+    /// `name`, when the file has one.
+    pub name: Option<String>,
+    /// The `estimators:` section (non-empty, unique names).
+    pub estimators: Vec<EstimatorSpec>,
+    /// `physics.gravity_m_s2`, when the file has one [m/s²].
+    pub gravity_m_s2: Option<f64>,
+    /// The file's text.
+    pub text: String,
+}
+
+/// The keys a replay reads; every other key of the document is ignored.
+#[derive(Deserialize)]
+struct RawEstimatorsFile {
+    #[serde(default)]
+    name: Option<String>,
+    estimators: Vec<EstimatorSpec>,
+    #[serde(default)]
+    physics: Option<RawPhysics>,
+}
+
+#[derive(Deserialize)]
+struct RawPhysics {
+    #[serde(default)]
+    gravity_m_s2: Option<f64>,
+}
+
+/// Parses the `estimators:` section of `text` (a full scenario or an estimators-only document); `path` names the
+/// source in errors.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] (with line and column) for malformed YAML, a missing `estimators` key or a bad
+/// estimator entry; [`ScenarioError::Invalid`] for an empty section, an invalid estimator or a duplicate name.
+pub fn estimators_from_yaml(text: &str, path: &str) -> Result<EstimatorsFile, ScenarioError> {
+    let raw: RawEstimatorsFile = serde_yaml::from_str(text).map_err(|e| {
+        let (line, column) = e.location().map(|l| (l.line(), l.column())).unwrap_or((0, 0));
+        ScenarioError::Parse { path: path.to_owned(), line, column, message: e.to_string() }
+    })?;
+    let invalid = |field: String, reason: String| ScenarioError::Invalid { path: path.to_owned(), field, reason };
+    if raw.estimators.is_empty() {
+        return Err(invalid("estimators".into(), "a replay needs at least one estimator".into()));
+    }
+    for (i, spec) in raw.estimators.iter().enumerate() {
+        spec.to_config(spec.rate_hz).map_err(|(field, reason)| invalid(format!("estimators[{i}].{field}"), reason))?;
+        if raw.estimators[..i].iter().any(|other| other.name == spec.name) {
+            return Err(invalid(format!("estimators[{i}].name"), format!("{:?} is used twice", spec.name)));
+        }
+    }
+    if let Some(name) = &raw.name
+        && (name.trim().is_empty() || name.contains(['/', '\\']))
+    {
+        return Err(invalid("name".into(), format!("must be a non-empty file-name-safe string, got {name:?}")));
+    }
+    let gravity_m_s2 = raw.physics.and_then(|p| p.gravity_m_s2);
+    if let Some(g) = gravity_m_s2
+        && !(g.is_finite() && g > 0.0)
+    {
+        return Err(invalid("physics.gravity_m_s2".into(), format!("must be > 0, got {g}")));
+    }
+    Ok(EstimatorsFile { name: raw.name, estimators: raw.estimators, gravity_m_s2, text: text.to_owned() })
+}
+
+/// Reads the `estimators:` section of a YAML file (see [`estimators_from_yaml`]).
+///
+/// # Errors
+/// [`ScenarioError::Read`] when the file cannot be read; otherwise as [`estimators_from_yaml`].
+pub fn load_estimators(path: &Path) -> Result<EstimatorsFile, ScenarioError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { path: shown.clone(), source })?;
+    estimators_from_yaml(&text, &shown)
+}
+
+/// Why a log could not be replayed.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// No estimator to run.
+    #[error("a replay needs at least one estimator")]
+    NoEstimators,
+    /// An estimator's settings are invalid.
+    #[error("estimator {name}: {field}: {reason}")]
+    Estimator {
+        /// Estimator name.
+        name: String,
+        /// Offending field.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// Two estimators share a name (their columns and recording paths would collide).
+    #[error("two estimators are named {name:?}")]
+    DuplicateName {
+        /// The name.
+        name: String,
+    },
+    /// The log holds no sample.
+    #[error("{log}: the flight log has no sample to replay")]
+    EmptyLog {
+        /// The log's source.
+        log: String,
+    },
+    /// Gravity was given on the command line and differs from the log's `g_m_s2` column.
+    #[error(
+        "{log}: line {line}: the log's g_m_s2 = {log_m_s2} m/s² differs from the --gravity-m-s2 {given_m_s2} m/s² \
+         given (drop the option: the log's column is used)"
+    )]
+    GravityConflict {
+        /// The log's source.
+        log: String,
+        /// Line of the first row that differs.
+        line: u64,
+        /// The log's value [m/s²].
+        log_m_s2: f64,
+        /// The value given [m/s²].
+        given_m_s2: f64,
+    },
+    /// Writing the estimates failed.
+    #[error(transparent)]
+    Write(#[from] crate::flightlog::FlightLogError),
+}
+
+/// Where the gravity of a replay comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GravitySource {
+    /// The log's `g_m_s2` column (per row).
+    LogColumn,
+    /// `--gravity-m-s2`.
+    CommandLine(f64),
+    /// The estimators file's `physics.gravity_m_s2`.
+    ScenarioFile(f64),
+    /// [`DEFAULT_GRAVITY_M_S2`].
+    Default(f64),
+}
+
+impl GravitySource {
+    /// The gravity used for rows without a `g_m_s2` cell [m/s²] (NaN for [`GravitySource::LogColumn`], where every
+    /// row has one).
+    pub fn fallback_m_s2(self) -> f64 {
+        match self {
+            GravitySource::LogColumn => f64::NAN,
+            GravitySource::CommandLine(g) | GravitySource::ScenarioFile(g) | GravitySource::Default(g) => g,
+        }
+    }
+}
+
+impl std::fmt::Display for GravitySource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GravitySource::LogColumn => write!(f, "from the log's g_m_s2 column"),
+            GravitySource::CommandLine(g) => write!(f, "{g} m/s² from --gravity-m-s2"),
+            GravitySource::ScenarioFile(g) => write!(f, "{g} m/s² from the scenario's physics.gravity_m_s2"),
+            GravitySource::Default(g) => write!(f, "{g} m/s² (default)"),
+        }
+    }
+}
+
+/// Gravity of a replay: the log's `g_m_s2` column, else `given_m_s2` (the command line), else `file_m_s2` (the
+/// estimators file), else [`DEFAULT_GRAVITY_M_S2`].
+///
+/// # Errors
+/// [`ReplayError::GravityConflict`] when `given_m_s2` is set and differs from a row of the log's column.
+pub fn resolve_gravity(
+    log: &FlightLog,
+    given_m_s2: Option<f64>,
+    file_m_s2: Option<f64>,
+) -> Result<GravitySource, ReplayError> {
+    if log.columns.gravity {
+        if let Some(given) = given_m_s2
+            && let Some(row) = log.records.iter().find(|r| r.gravity_m_s2 != Some(given))
+        {
+            return Err(ReplayError::GravityConflict {
+                log: log.source.clone(),
+                line: row.line,
+                log_m_s2: row.gravity_m_s2.unwrap_or(f64::NAN),
+                given_m_s2: given,
+            });
+        }
+        return Ok(GravitySource::LogColumn);
+    }
+    Ok(match (given_m_s2, file_m_s2) {
+        (Some(g), _) => GravitySource::CommandLine(g),
+        (None, Some(g)) => GravitySource::ScenarioFile(g),
+        (None, None) => GravitySource::Default(DEFAULT_GRAVITY_M_S2),
+    })
+}
+
+/// What a replay produced.
+#[derive(Debug, Clone)]
+pub struct ReplayResult {
+    /// One entry per estimator, in file order: estimates after every row (truth NaN when the log has none).
+    pub estimators: Vec<EstimatorRun>,
+    /// One trace sample per log row: time, truth (NaN without truth columns), each estimator's latest estimate,
+    /// λmin and whether it was fed; the logged gyro, accelerometer and mocap pose (position NaN without position
+    /// columns); NaN for what a log does not hold (reference, true rates and specific force, velocity, inputs,
+    /// rotor speeds).
+    pub trace: Trace,
+    /// Whether the log had truth columns.
+    pub has_truth: bool,
+    /// Things worth saying (an estimator rate that does not match the log's sample interval).
+    pub warnings: Vec<String>,
+}
+
+/// Median interval between the log's samples [s] (NaN with fewer than two rows).
+pub fn median_interval_s(log: &FlightLog) -> f64 {
+    let mut dts: Vec<f64> = log.records.windows(2).map(|w| w[1].time_s - w[0].time_s).collect();
+    if dts.is_empty() {
+        return f64::NAN;
+    }
+    dts.sort_by(f64::total_cmp);
+    dts[dts.len() / 2]
+}
+
+/// Runs every estimator of `specs` on every row of `log`, in time order. `default_gravity_m_s2` is used for rows
+/// without a `g_m_s2` cell (see [`resolve_gravity`]).
+///
+/// # Errors
+/// [`ReplayError::NoEstimators`], [`ReplayError::DuplicateName`], [`ReplayError::Estimator`] for invalid settings,
+/// [`ReplayError::EmptyLog`].
+pub fn replay(
+    log: &FlightLog,
+    specs: &[EstimatorSpec],
+    default_gravity_m_s2: f64,
+) -> Result<ReplayResult, ReplayError> {
+    if specs.is_empty() {
+        return Err(ReplayError::NoEstimators);
+    }
+    if log.records.is_empty() {
+        return Err(ReplayError::EmptyLog { log: log.source.clone() });
+    }
+    let mut estimators = Vec::with_capacity(specs.len());
+    for (i, spec) in specs.iter().enumerate() {
+        if specs[..i].iter().any(|other| other.name == spec.name) {
+            return Err(ReplayError::DuplicateName { name: spec.name.clone() });
+        }
+        let config = spec.to_config(spec.rate_hz).map_err(|(field, reason)| ReplayError::Estimator {
+            name: spec.name.clone(),
+            field,
+            reason,
+        })?;
+        let estimator = Estimator::new(&config).map_err(|e| ReplayError::Estimator {
+            name: spec.name.clone(),
+            field: format!("law ({})", spec.law.name()),
+            reason: e.to_string(),
+        })?;
+        estimators.push(estimator);
+    }
+
+    let mut warnings = Vec::new();
+    let median_s = median_interval_s(log);
+    for spec in specs {
+        let nominal_s = 1.0 / spec.rate_hz;
+        if median_s.is_finite() && (median_s - nominal_s).abs() > 0.01 * nominal_s {
+            warnings.push(format!(
+                "estimator {} is configured for rate_hz {} ({:.4} s) but the log's median sample interval is {:.4} s \
+                 ({:.1} Hz); the updates use the logged times",
+                spec.name,
+                spec.rate_hz,
+                nominal_s,
+                median_s,
+                1.0 / median_s
+            ));
+        }
+    }
+
+    let n = log.records.len();
+    let nan3 = [f64::NAN; 3];
+    let nan4 = [f64::NAN; 4];
+    let mut trace = Trace {
+        time_s: Vec::with_capacity(n),
+        reference_position_world_m: vec![nan3; n],
+        rates_true_body_rad_s: vec![nan3; n],
+        specific_force_true_body_m_s2: vec![nan3; n],
+        velocity_world_m_s: vec![nan3; n],
+        inputs_commanded: vec![nan4; n],
+        inputs_applied: vec![nan4; n],
+        rotor_speeds_rad_s: vec![nan4; n],
+        estimators: specs
+            .iter()
+            .map(|s| EstimatorTrace { name: s.name.clone(), law: s.law.name().to_owned(), ..Default::default() })
+            .collect(),
+        ..Trace::default()
+    };
+    let mut runs: Vec<EstimatorRun> = specs
+        .iter()
+        .map(|s| EstimatorRun {
+            name: s.name.clone(),
+            law: s.law.name().to_owned(),
+            history: Vec::with_capacity(n),
+            lambda_min: [0.0; 4],
+            first_excited_s: [None; 4],
+            diverged: false,
+        })
+        .collect();
+    let mut latest_estimates = vec![[f64::NAN; 7]; specs.len()];
+    let mut latest_lambda = vec![[f64::NAN; 4]; specs.len()];
+
+    for record in &log.records {
+        let sample = record.sample(default_gravity_m_s2);
+        let truth = record.truth.unwrap_or([f64::NAN; 7]);
+        for (k, (estimator, run)) in estimators.iter_mut().zip(runs.iter_mut()).enumerate() {
+            if run.diverged {
+                continue;
+            }
+            match estimator.update(&sample) {
+                Ok(d) => {
+                    let estimate: [f64; 7] = d.estimate.into();
+                    if estimate.iter().all(|v| v.is_finite()) {
+                        run.history.push(EstimatePoint { time_s: sample.time_s, estimate, truth });
+                        run.lambda_min = d.excitation.lambda_min;
+                        run.first_excited_s = d.excitation.first_excited_s;
+                        latest_estimates[k] = estimate;
+                        latest_lambda[k] = d.excitation.lambda_min;
+                    } else {
+                        run.diverged = true;
+                    }
+                }
+                Err(_) => run.diverged = true,
+            }
+        }
+        let q = record.world_from_body.quaternion();
+        trace.time_s.push(record.time_s);
+        trace.position_world_m.push(record.position_world_m.map_or(nan3, Into::into));
+        trace.world_from_body_xyzw.push([q.i, q.j, q.k, q.w]);
+        trace.gyro_body_rad_s.push(record.body_rates_rad_s.into());
+        trace.accel_body_m_s2.push(record.specific_force_body_m_s2.map_or(nan3, Into::into));
+        trace.truth_params.push(truth);
+        for (k, et) in trace.estimators.iter_mut().enumerate() {
+            et.estimates.push(latest_estimates[k]);
+            et.lambda_min_blocks.push(latest_lambda[k]);
+            et.active.push(!runs[k].diverged);
+        }
+    }
+    Ok(ReplayResult { estimators: runs, trace, has_truth: log.columns.truth, warnings })
+}
+
+/// The header of [`write_estimates_csv`]: `t_s`, `truth_a1…a7` (when the log had truth), `est_<name>_a1…a7`.
+pub fn estimates_header(result: &ReplayResult) -> Vec<String> {
+    let mut header = vec![crate::flightlog::TIME_COLUMN.to_owned()];
+    if result.has_truth {
+        header.extend(crate::flightlog::TRUTH_COLUMNS.iter().map(|s| (*s).to_owned()));
+    }
+    for e in &result.trace.estimators {
+        header.extend(crate::flightlog::estimate_columns(&e.name));
+    }
+    header
+}
+
+/// Writes the estimates after every log row as CSV to `path` (atomically): [`estimates_header`], then one row per
+/// log row; `NaN` for an estimator from the row where it diverged. Numbers in [`format_f64`].
+///
+/// # Errors
+/// [`ReplayError::Write`] naming `path`.
+pub fn write_estimates_csv(path: &Path, result: &ReplayResult) -> Result<(), ReplayError> {
+    write_atomically(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(estimates_header(result)).map_err(|e| e.to_string())?;
+        let trace = &result.trace;
+        let mut cells = Vec::new();
+        for (i, &t) in trace.time_s.iter().enumerate() {
+            cells.clear();
+            cells.push(format_f64(t));
+            if result.has_truth {
+                let truth = trace.truth_params.get(i).copied().unwrap_or([f64::NAN; 7]);
+                cells.extend(truth.iter().map(|&v| format_f64(v)));
+            }
+            for e in &trace.estimators {
+                let active = e.active.get(i).copied().unwrap_or(false);
+                let estimate = e.estimates.get(i).copied().filter(|_| active).unwrap_or([f64::NAN; 7]);
+                cells.extend(estimate.iter().map(|&v| format_f64(v)));
+            }
+            csv.write_record(&cells).map_err(|e| e.to_string())?;
+        }
+        csv.flush().map_err(|e| e.to_string())
+    })?;
+    Ok(())
+}
