@@ -35,6 +35,32 @@ enum Command {
         /// Do not write a recording.
         #[arg(long)]
         no_record: bool,
+        /// Also write the samples the estimators were fed, with truth and estimates, as a flight-log CSV
+        /// (docs/flight-log-format.md); needs every estimator to share rate_hz, inputs and attitude.
+        #[arg(long)]
+        log_csv: Option<PathBuf>,
+    },
+    /// Replay a flight-log CSV (docs/flight-log-format.md) through the estimators of a scenario file, print the
+    /// summary (errors against truth when the log has truth columns), write a recording.
+    Replay {
+        /// Flight log (CSV).
+        log: PathBuf,
+        /// YAML file whose `estimators:` section is run: a full scenario or an estimators-only file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Recording to write (default `recordings/<log name>-replay.rrd`).
+        #[arg(long, conflicts_with = "no_record")]
+        out: Option<PathBuf>,
+        /// Do not write a recording.
+        #[arg(long)]
+        no_record: bool,
+        /// Write the estimates after every sample as CSV.
+        #[arg(long)]
+        out_csv: Option<PathBuf>,
+        /// Gravity [m/s²] for a log without a `g_m_s2` column (default: the scenario's physics.gravity_m_s2, else
+        /// 9.81).
+        #[arg(long)]
+        gravity_m_s2: Option<f64>,
     },
     /// Parse and validate scenario files without flying them.
     Validate {
@@ -120,7 +146,12 @@ fn main() -> ExitCode {
 
 fn dispatch(cli: Cli) -> Result<u8> {
     match cli.command {
-        Command::Run { scenario, out, no_record } => cmd_run(scenario.as_deref(), out, no_record),
+        Command::Run { scenario, out, no_record, log_csv } => {
+            cmd_run(scenario.as_deref(), out, no_record, log_csv.as_deref())
+        }
+        Command::Replay { log, scenario, out, no_record, out_csv, gravity_m_s2 } => {
+            cmd_replay(&log, &scenario, out, no_record, out_csv.as_deref(), gravity_m_s2)
+        }
         Command::Validate { scenarios } => cmd_validate(&scenarios),
         Command::Check { dir, junit } => cmd_check(&dir, junit.as_deref()),
         Command::Imu {
@@ -181,23 +212,101 @@ fn load(path: Option<&Path>) -> Result<(Scenario, String)> {
 
 /// Flies a validated scenario and judges it: the result, the verdicts, and whether it passed.
 fn fly(scenario: &Scenario, record: bool) -> Result<(RunResult, Vec<summary::Verdict>, bool)> {
-    let result = runner::run(scenario, RunOptions { run_seed: scenario.seed, record, capture_log: false })
+    fly_with(scenario, RunOptions { run_seed: scenario.seed, record, capture_log: false })
+}
+
+/// [`fly`] with explicit options; a flight log the scenario cannot give is a usage error (exit 2).
+fn fly_with(scenario: &Scenario, options: RunOptions) -> Result<(RunResult, Vec<summary::Verdict>, bool)> {
+    let result = runner::run(scenario, options)
+        .map_err(|e| match e {
+            runner::RunError::LogNeedsCommonSamples(_) => anyhow::Error::new(UsageError(format!("--log-csv: {e}"))),
+            e => anyhow::Error::new(e),
+        })
         .with_context(|| format!("running scenario {}", scenario.name))?;
     let verdicts = summary::evaluate(scenario, &result);
     let passed = result.outcome == runner::Outcome::Completed && verdicts.iter().all(|v| v.passed);
     Ok((result, verdicts, passed))
 }
 
-fn cmd_run(path: Option<&Path>, out: Option<PathBuf>, no_record: bool) -> Result<u8> {
+fn cmd_run(path: Option<&Path>, out: Option<PathBuf>, no_record: bool, log_csv: Option<&Path>) -> Result<u8> {
     let (scenario, text) = load(path)?;
-    let (result, verdicts, passed) = fly(&scenario, !no_record)?;
+    let options = RunOptions { run_seed: scenario.seed, record: !no_record, capture_log: log_csv.is_some() };
+    let (result, verdicts, passed) = fly_with(&scenario, options)?;
     emit(&summary::render(&scenario, &result, &verdicts))?;
     if !no_record {
         let target = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", scenario.name)));
         let written = write_recording(&scenario, &text, &result, &target)?;
         println!("recording: {}", written.display());
     }
+    if let Some(log_path) = log_csv {
+        let names: Vec<String> = result.estimators.iter().map(|e| e.name.clone()).collect();
+        let log = quadest::flightlog::FlightLog::from_run(&result.log, &names);
+        quadest::flightlog::write_csv(log_path, &log)?;
+        println!("flight log: {} ({} samples)", log_path.display(), log.records.len());
+    }
     Ok(if passed { EXIT_OK } else { EXIT_FAILED })
+}
+
+/// `quadest replay`: a bad log, estimators file or gravity is invalid input (exit 2).
+fn cmd_replay(
+    log_path: &Path,
+    scenario_path: &Path,
+    out: Option<PathBuf>,
+    no_record: bool,
+    out_csv: Option<&Path>,
+    gravity_m_s2: Option<f64>,
+) -> Result<u8> {
+    use quadest::{flightlog, replay};
+    let usage = |e: &dyn std::fmt::Display| UsageError(e.to_string());
+    let file = replay::load_estimators(scenario_path).map_err(InvalidInput)?;
+    if let Some(g) = gravity_m_s2
+        && !(g.is_finite() && g > 0.0)
+    {
+        return Err(UsageError(format!("--gravity-m-s2 must be > 0, got {g}")).into());
+    }
+    let log = flightlog::read_csv(log_path, &flightlog::ReadOptions::default()).map_err(|e| usage(&e))?;
+    for warning in &log.warnings {
+        eprintln!("warning: {warning}");
+    }
+    let gravity = replay::resolve_gravity(&log, gravity_m_s2, file.gravity_m_s2).map_err(|e| usage(&e))?;
+    let result = replay::replay(&log, &file.estimators, gravity.fallback_m_s2()).map_err(|e| usage(&e))?;
+    for warning in &result.warnings {
+        eprintln!("warning: {warning}");
+    }
+    let (t0, t1) = (result.trace.time_s.first().copied(), result.trace.time_s.last().copied());
+    emit(&format!(
+        "replay of {}: {} samples from {:.3} s to {:.3} s (median interval {:.2} ms, {} rows skipped), \
+         gravity {gravity}, truth {}\n",
+        log_path.display(),
+        log.records.len(),
+        t0.unwrap_or(f64::NAN),
+        t1.unwrap_or(f64::NAN),
+        replay::median_interval_s(&log) * 1e3,
+        log.skipped_lines.len(),
+        if result.has_truth { "from the log" } else { "not in the log (no errors)" },
+    ))?;
+    emit(&summary::render_estimators(&result.estimators))?;
+    if !no_record {
+        let stem = log_path.file_stem().map_or_else(|| "log".into(), |s| s.to_string_lossy().into_owned());
+        let name = format!("{stem}-replay");
+        let target = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{name}.rrd")));
+        let meta = quadest::trace::RecordingMeta {
+            scenario_name: name,
+            scenario_yaml: file.text.clone(),
+            seed: 0,
+            outcome: format!("replay of {}", log_path.display()),
+            rotor_positions_body_m: [[0.0; 3]; 4],
+            arm_length_m: 0.0,
+        };
+        let written = quadest::recording::write_rrd(&target, &result.trace, &meta)
+            .with_context(|| format!("writing recording {}", target.display()))?;
+        println!("recording: {}", written.display());
+    }
+    if let Some(path) = out_csv {
+        replay::write_estimates_csv(path, &result)?;
+        println!("estimates: {}", path.display());
+    }
+    Ok(EXIT_OK)
 }
 
 fn write_recording(scenario: &Scenario, text: &str, result: &RunResult, target: &Path) -> Result<PathBuf> {
