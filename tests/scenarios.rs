@@ -34,6 +34,13 @@ macro_rules! scenario_tests {
 
 scenario_tests! {
     paper_simulation => "paper-simulation",
+    hover => "hover",
+    figure8_multisine => "figure8-multisine",
+    yaw_excitation => "yaw-excitation",
+    asymmetric_inertia => "asymmetric-inertia",
+    payload_pickup => "payload-pickup",
+    mpu6050_datasheet_noise => "mpu6050-datasheet-noise",
+    paper_form_bias => "paper-form-bias",
 }
 
 #[test]
