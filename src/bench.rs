@@ -66,10 +66,11 @@ fn closed_loop(steps: usize) {
 /// Runs every workload `rounds` times (interleaved) and returns the report.
 pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
     let scenario = Scenario::from_yaml(BENCH_SCENARIO, "<bench>").map_err(|e| e.to_string())?;
-    let mut study = crate::mc::Study::new(&scenario, BENCH_SCENARIO, "<bench>", Some(mc_runs)).map_err(|e| e.to_string())?;
+    let mut study =
+        crate::mc::Study::new(&scenario, BENCH_SCENARIO, "<bench>", Some(mc_runs)).map_err(|e| e.to_string())?;
     study.scenario.recording.rate_hz = 100.0;
     let steps = 10_000_usize;
-    let steps_per_run = (scenario.duration_s * scenario.physics.rate_hz) as f64;
+    let steps_per_run = scenario.duration_s * scenario.physics.rate_hz;
     let indices: Vec<u64> = (0..mc_runs).collect();
     let record_path = std::env::temp_dir().join(format!("quadest-bench-{}.rrd", std::process::id()));
     let mut bare1 = Vec::new();

@@ -108,6 +108,47 @@ enum Command {
         #[arg(long, default_value_t = 8000.0)]
         physics_rate_hz: f64,
     },
+    /// Run a Monte Carlo study (the scenario's `monte_carlo:` block), in parallel; resumable and shardable.
+    Mc {
+        /// Scenario file with a `monte_carlo:` block.
+        scenario: PathBuf,
+        /// Number of runs (default: the scenario's `monte_carlo.runs`).
+        #[arg(long)]
+        runs: Option<u64>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder (default `mc/<name>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only slice K of N (e.g. `2/8`), for a job array; merge the folders with `mc-merge`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Complete an interrupted study in the same folder instead of refusing to touch it.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Merge the folders of a sharded study into one (identical to the unsharded study).
+    McMerge {
+        /// Shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// The scenario, to judge its aggregate expectations (optional).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+    },
+    /// Measure the performance figures side by side in one process (build with --release for real numbers).
+    Bench {
+        /// Interleaved rounds; the median is reported.
+        #[arg(long, default_value_t = 5)]
+        rounds: usize,
+        /// Runs of the Monte Carlo workload.
+        #[arg(long, default_value_t = 64)]
+        runs: u64,
+    },
     /// Print the JSON Schema of the scenario format.
     Schema,
 }
@@ -154,6 +195,14 @@ fn dispatch(cli: Cli) -> Result<u8> {
         }
         Command::Validate { scenarios } => cmd_validate(&scenarios),
         Command::Check { dir, junit } => cmd_check(&dir, junit.as_deref()),
+        Command::Mc { scenario, runs, jobs, out, shard, resume } => {
+            cmd_mc(&scenario, runs, jobs, out, shard.as_deref(), resume)
+        }
+        Command::McMerge { dirs, out, scenario } => cmd_mc_merge(&dirs, &out, scenario.as_deref()),
+        Command::Bench { rounds, runs } => {
+            emit(&quadest::bench::report(rounds, runs).map_err(|e| anyhow::anyhow!("bench failed: {e}"))?)?;
+            Ok(EXIT_OK)
+        }
         Command::Imu {
             preset,
             dlpf_cfg,
@@ -458,4 +507,90 @@ fn cmd_imu(
     std::fs::rename(&tmp, csv_path).with_context(|| format!("writing {}", csv_path.display()))?;
     println!("{} samples ({:.1} Hz) written to {}", samples.len(), config.sample_rate_hz(), csv_path.display());
     Ok(EXIT_OK)
+}
+
+fn print_study(report: &quadest::mc::StudyReport, dir: &Path) -> Result<u8> {
+    emit(&report.summary.render())?;
+    for v in &report.verdicts {
+        emit(&format!("{} {}\n", if v.passed { "PASS" } else { "FAIL" }, v.message))?;
+    }
+    emit(&format!("results: {} (runs.csv, curves.csv, summary.json, summary.rrd)\n", dir.display()))?;
+    Ok(if report.verdicts.iter().all(|v| v.passed) { EXIT_OK } else { EXIT_FAILED })
+}
+
+fn mc_error(e: quadest::mc::StudyError) -> anyhow::Error {
+    use quadest::mc::StudyError as E;
+    match e {
+        E::NoMonteCarlo(_) | E::Invalid { .. } | E::Shard(_) => UsageError(e.to_string()).into(),
+        E::File { .. } => anyhow::Error::new(e),
+    }
+}
+
+fn cmd_mc(
+    path: &Path,
+    runs: Option<u64>,
+    jobs: Option<usize>,
+    out: Option<PathBuf>,
+    shard: Option<&str>,
+    resume: bool,
+) -> Result<u8> {
+    use std::io::IsTerminal as _;
+    let (scenario, text) = load(Some(path))?;
+    let study = quadest::mc::Study::new(&scenario, &text, &path.display().to_string(), runs).map_err(mc_error)?;
+    let shard = shard.map(quadest::mc::Shard::parse).transpose().map_err(mc_error)?;
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let dir = quadest::mc::StudyDir { dir: out.unwrap_or_else(|| PathBuf::from("mc").join(&scenario.name)) };
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(0);
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}")
+        {
+            bar.set_style(style);
+        }
+        Some(bar)
+    } else {
+        None
+    };
+    let started = std::time::Instant::now();
+    let last_line = std::sync::Mutex::new(0_usize);
+    let progress = |done: usize, total: usize| match &bar {
+        Some(bar) => {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
+        None => {
+            // Plain lines (CI logs): about every 10 % and at the end.
+            if let Ok(mut last) = last_line.lock()
+                && (done == total || done * 10 / total.max(1) > *last * 10 / total.max(1))
+            {
+                *last = done;
+                let rate = done as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                eprintln!("mc: {done}/{total} runs ({rate:.1} runs/s)");
+            }
+        }
+    };
+    let report = quadest::mc::run_study(&study, &dir, jobs, shard, resume, &progress).map_err(mc_error)?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    if report.runs_flown > 0 {
+        emit(&format!(
+            "flew {} runs in {:.2} s with {jobs} jobs: {:.0} vehicle-steps/s\n",
+            report.runs_flown,
+            report.wall_s,
+            report.vehicle_steps as f64 / report.wall_s.max(1e-9)
+        ))?;
+    }
+    print_study(&report, &dir.dir)
+}
+
+fn cmd_mc_merge(dirs: &[PathBuf], out: &Path, scenario: Option<&Path>) -> Result<u8> {
+    let expect = match scenario {
+        Some(p) => load(Some(p))?.0.monte_carlo.map(|m| m.expect).unwrap_or_default(),
+        None => Vec::new(),
+    };
+    let parts: Vec<quadest::mc::StudyDir> = dirs.iter().map(|d| quadest::mc::StudyDir { dir: d.clone() }).collect();
+    let out_dir = quadest::mc::StudyDir { dir: out.to_path_buf() };
+    let report = quadest::mc::merge(&parts, &out_dir, &expect).map_err(mc_error)?;
+    print_study(&report, out)
 }

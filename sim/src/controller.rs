@@ -48,6 +48,11 @@ pub struct ControllerConfig {
     pub max_tilt_deg: f64,
     /// Largest body rate the attitude loop may command [deg/s]. Default 200.
     pub max_rate_deg_s: f64,
+    /// Largest angular acceleration the rate loop may command per body axis [rad/s²] (feed-forward included): an
+    /// infeasible reference then saturates here, as in a real flight controller, instead of asking the mixer for
+    /// hundreds of newtons. Default `[40, 40, 4]` (a little above the Table 1 vehicle's authority, ≈ 21 and
+    /// 0.65 rad/s²).
+    pub max_angular_acceleration_rad_s2: [f64; 3],
 }
 
 impl Default for ControllerConfig {
@@ -64,6 +69,7 @@ impl Default for ControllerConfig {
             rate_gain_per_s: [18.0, 18.0, 5.0],
             max_tilt_deg: 35.0,
             max_rate_deg_s: 200.0,
+            max_angular_acceleration_rad_s2: [40.0, 40.0, 4.0],
         }
     }
 }
@@ -112,12 +118,13 @@ impl ControllerConfig {
         if self.position_rate_hz > self.rate_loop_hz {
             return Err(invalid("position_rate_hz", "must not exceed rate_loop_hz", self.position_rate_hz));
         }
-        let groups: [(&str, &[f64; 3], bool); 5] = [
+        let groups: [(&str, &[f64; 3], bool); 6] = [
             ("position_gain_per_s2", &self.position_gain_per_s2, false),
             ("velocity_gain_per_s", &self.velocity_gain_per_s, false),
             ("integral_gain_per_s3", &self.integral_gain_per_s3, false),
             ("attitude_gain_per_s", &self.attitude_gain_per_s, true),
             ("rate_gain_per_s", &self.rate_gain_per_s, true),
+            ("max_angular_acceleration_rad_s2", &self.max_angular_acceleration_rad_s2, true),
         ];
         for (name, gains, strictly_positive) in groups {
             for (i, &g) in gains.iter().enumerate() {
@@ -328,8 +335,10 @@ impl Controller {
     fn rate_loop(&mut self, nav: &NavState) {
         let a = &self.params;
         let w = nav.angular_velocity_body_rad_s;
-        let alpha = self.acceleration_feed_forward_body_rad_s2
-            + Vector3::from(self.config.rate_gain_per_s).component_mul(&(self.rate_command_body_rad_s - w));
+        let limit = Vector3::from(self.config.max_angular_acceleration_rad_s2);
+        let alpha = (self.acceleration_feed_forward_body_rad_s2
+            + Vector3::from(self.config.rate_gain_per_s).component_mul(&(self.rate_command_body_rad_s - w)))
+        .zip_map(&limit, |a, l| a.clamp(-l, l));
         let (p, q, r) = (w.x, w.y, w.z);
         self.output = Vector4::new(
             self.collective_n,
