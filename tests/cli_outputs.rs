@@ -55,10 +55,7 @@ fn imu_writes_the_documented_csv() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(
-        lines.next(),
-        Some("t_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,accel_x_m_s2,accel_y_m_s2,accel_z_m_s2")
-    );
+    assert_eq!(lines.next(), Some("t_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,accel_x_m_s2,accel_y_m_s2,accel_z_m_s2"));
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     // DLPF_CFG 3 → 1 kHz output: 500 samples in 0.5 s; at rest the accelerometer reads about +g on z.
     assert_eq!(rows.len(), 500);

@@ -8,10 +8,11 @@ use std::path::PathBuf;
 #[test]
 fn shipped_schema_is_up_to_date() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/scenario.schema.json");
-    let shipped: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(
-        shipped,
-        quadest::scenario::Scenario::json_schema(),
+    // Compare text: serde_json's default float parser does not round-trip every f64 exactly, its printer does.
+    let shipped = std::fs::read_to_string(&path).unwrap();
+    let generated = serde_json::to_string_pretty(&quadest::scenario::Scenario::json_schema()).unwrap();
+    assert!(
+        shipped.trim_end() == generated,
         "docs/scenario.schema.json is stale: regenerate with `cargo run -- schema > docs/scenario.schema.json`"
     );
 }
