@@ -113,10 +113,11 @@ expect:
   - {kind: biased, estimator: batch_ls_applied, param: a4, min_percent: 4}
   - {kind: converges, estimator: rls_applied, param: a6, tolerance_percent: 7, by_s: 3}
   - {kind: converges, estimator: batch_ls_applied, param: a6, tolerance_percent: 5, by_s: 3}
-  # The accelerometer row f_z = a1·U1 carries this unit's accelerometer scale and offset errors (drawn from the
-  # seed within the datasheet's ±3 % and ±80 mg): 2.9 % low for this unit, from 5.7 % low to 6.7 % high over seeds 1–12.
-  - {kind: converges, estimator: accelerometer_applied, param: a1, tolerance_percent: 10, by_s: 1}
-  - {kind: biased, estimator: accelerometer_applied, param: a1, min_percent: 1.5}
+  # The accelerometer row f_z = a1·U1, with the accelerometer offset removed by the level calibration before the
+  # flight (as a flight controller does at boot): 0.2 % off, worst 0.23 % after 1 s; what remains is the unit's
+  # scale-factor error along z. (Before the offset correction was applied to the estimators' samples this row was
+  # 2.9 % low for this unit, 5.7 % low to 6.7 % high over seeds 1–12: the ±80 mg z offset.)
+  - {kind: converges, estimator: accelerometer_applied, param: a1, tolerance_percent: 1, by_s: 1}
   # The paper's gain is still too small for the yaw block.
   - {kind: biased, estimator: adaptive_applied, param: a6, min_percent: 60}
   - {kind: excitation, estimator: adaptive, block: a2_a3, excited: true}

@@ -4,7 +4,8 @@
 //! own named random streams from the run seed. Like a flight controller at boot, the suite first runs a level
 //! calibration with the vehicle at rest (`calibration_s`, on a copy of the same IMU unit, so the flight sees the
 //! same per-unit errors): the mean gyro rate is taken as its bias and subtracted from every gyro sample the
-//! controller and the estimators are fed, and the accelerometer offset goes to the attitude filter.
+//! controller and the estimators are fed, and the accelerometer offset (mean minus +g on z) is subtracted from every
+//! accelerometer sample, for the estimators and the attitude filter alike.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use quadest_sim::attitude_filter::{AttitudeFilter, AttitudeFilterConfig, level_calibration};
@@ -150,6 +151,7 @@ pub struct SensorSuite {
     filter: AttitudeFilter,
     sensor_from_body: UnitQuaternion<f64>,
     gyro_bias_body_rad_s: Vector3<f64>,
+    accel_offset_sensor_m_s2: Vector3<f64>,
     latest: Measurements,
     have: [bool; 3],
     /// True when an IMU sample arrived in the last step.
@@ -170,6 +172,7 @@ impl SensorSuite {
         let sensor_from_body = imu.sensor_from_body();
         let mut filter_config = spec.attitude_filter.clone();
         let mut gyro_bias_body_rad_s = Vector3::zeros();
+        let mut accel_offset_sensor_m_s2 = Vector3::zeros();
         let steps = (spec.calibration_s * physics_rate_hz).round() as u64;
         if steps > 0 {
             // The same unit (a clone), sitting level at rest before the flight.
@@ -183,6 +186,7 @@ impl SensorSuite {
             }
             if let Some(calibration) = level_calibration(&samples, &sensor_from_body, gravity_m_s2) {
                 gyro_bias_body_rad_s = calibration.gyro_bias_body_rad_s;
+                accel_offset_sensor_m_s2 = calibration.accel_offset_sensor_m_s2;
                 filter_config = filter_config.with_calibration(&calibration);
             }
         }
@@ -196,6 +200,7 @@ impl SensorSuite {
             filter,
             sensor_from_body,
             gyro_bias_body_rad_s,
+            accel_offset_sensor_m_s2,
             latest: Measurements {
                 gyro_body_rad_s: Vector3::zeros(),
                 accel_body_m_s2: Vector3::new(0.0, 0.0, gravity_m_s2),
@@ -225,7 +230,9 @@ impl SensorSuite {
         self.imu_sampled = false;
         if let Some(sample) = self.imu.step(truth, self.gravity_m_s2) {
             self.latest.gyro_body_rad_s = sample.gyro_body_rad_s(&self.sensor_from_body) - self.gyro_bias_body_rad_s;
-            self.latest.accel_body_m_s2 = sample.accel_body_m_s2(&self.sensor_from_body);
+            self.latest.accel_body_m_s2 = self
+                .sensor_from_body
+                .inverse_transform_vector(&(sample.accel_sensor_m_s2 - self.accel_offset_sensor_m_s2));
             self.latest.filter_world_from_body = self.filter.update(&sample).world_from_body;
             self.have[0] = true;
             self.imu_sampled = true;

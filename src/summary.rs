@@ -19,14 +19,19 @@ pub const SUMMARY_FLOOR: f64 = 1.0;
 /// end of the history; `None` when it is outside at the end (or the truth is unknown, NaN, as in a replayed log
 /// without truth columns).
 pub fn time_to_stay_within(run: &EstimatorRun, i: usize, tolerance: f64) -> Option<f64> {
+    time_to_stay_within_floor(run, i, tolerance, SUMMARY_FLOOR)
+}
+
+/// [`time_to_stay_within`] with the relative error's floor given (an expectation's own floor).
+pub fn time_to_stay_within_floor(run: &EstimatorRun, i: usize, tolerance: f64, floor: f64) -> Option<f64> {
     let last = run.history.last()?;
     let outside = |err: f64| err.is_nan() || err > tolerance;
-    if outside(relative_error(last.estimate[i], last.truth[i], SUMMARY_FLOOR)) {
+    if outside(relative_error(last.estimate[i], last.truth[i], floor)) {
         return None;
     }
     let mut since = run.history.first()?.time_s;
     for p in &run.history {
-        if outside(relative_error(p.estimate[i], p.truth[i], SUMMARY_FLOOR)) {
+        if outside(relative_error(p.estimate[i], p.truth[i], floor)) {
             since = f64::NAN;
         } else if since.is_nan() {
             since = p.time_s;
@@ -195,7 +200,7 @@ fn evaluate_one(expectation: &Expectation, scenario: &Scenario, result: &RunResu
             let worst = window.iter().map(|p| relative_error(p.estimate[i], p.truth[i], floor)).fold(0.0_f64, f64::max);
             let covered = run.history.last().is_some_and(|p| p.time_s >= until - 0.05) && !run.diverged;
             let passed = covered && !window.is_empty() && worst <= tol;
-            let reached = time_to_stay_within(run, i, tol);
+            let reached = time_to_stay_within_floor(run, i, tol, floor);
             let message = if !covered {
                 format!("{label}: estimator did not run to {until} s (diverged or vehicle grounded)")
             } else {
@@ -207,13 +212,13 @@ fn evaluate_one(expectation: &Expectation, scenario: &Scenario, result: &RunResu
             };
             Verdict { passed, message }
         }
-        Expectation::Biased { estimator, param, min_percent } => {
+        Expectation::Biased { estimator, param, min_percent, absolute_floor } => {
             let i = param.index();
             let label = format!("{estimator} {}: final error at least {min_percent}%", param.label());
             let Some(last) = find(result, estimator).and_then(|r| r.history.last()) else {
                 return Verdict { passed: false, message: format!("{label}: estimator never ran") };
             };
-            let err = relative_error(last.estimate[i], last.truth[i], 1e-12) * 100.0;
+            let err = relative_error(last.estimate[i], last.truth[i], absolute_floor.max(1e-12)) * 100.0;
             Verdict { passed: err >= *min_percent, message: format!("{label}: final error {err:.2}%") }
         }
         Expectation::Excitation { estimator, block, excited } => {

@@ -24,7 +24,7 @@ monte_carlo:
   vary:
     sensors.noise_scale: {log_normal: [1.0, 0.6]}
   # Measured (64 runs, `quadest mc studies/mc-mpu6050-noise.yaml`): every run completes; a1 final error median
-  # 5.3 % (rls and adaptive alike: delayed mocap velocity against the current thrust biases it), p95 10 %; the
+  # 5.3 % (rls and adaptive alike: fed the commanded thrust, which the 15 ms motor lag makes differ from the thrust made; with applied inputs a1 is within 0.2 % on the same sensors, see docs/scenarios.md), p95 10 %; the
   # rotational gains a2/a4 stay 30–100 % off — see docs/monte-carlo.md.
   expect:
     - {kind: max_failure_share, max_share: 0.0}

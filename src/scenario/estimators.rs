@@ -27,11 +27,30 @@ impl From<&GainSpec> for Gain {
     }
 }
 
+impl From<Gain> for GainSpec {
+    fn from(g: Gain) -> Self {
+        match g {
+            Gain::Scalar(v) => GainSpec::Scalar(v),
+            Gain::Diagonal(v) => GainSpec::Diagonal(v),
+        }
+    }
+}
+
+// Defaults come from the estimator crate's `Default`s (the single source of the numbers).
 fn default_gain() -> GainSpec {
-    GainSpec::Scalar(10.0)
+    AdaptiveConfig::default().gain.into()
 }
 fn default_forgetting() -> f64 {
-    1.0
+    AdaptiveConfig::default().forgetting_per_s
+}
+fn default_gradient_gain() -> GainSpec {
+    GradientConfig::default().gain.into()
+}
+fn default_gradient_normalisation() -> f64 {
+    GradientConfig::default().normalisation
+}
+fn default_drem_gain() -> GainSpec {
+    DremConfig::default().gain.into()
 }
 
 /// The estimation law and its gains (`kind:` selects it).
@@ -67,23 +86,23 @@ pub enum LawSpec {
         /// Prior covariance c (C₀ = c I) (default 100).
         #[serde(default = "RlsSpecDefaults::initial_covariance")]
         initial_covariance: f64,
-        /// Bound on the covariance's largest eigenvalue against wind-up (default 1e4).
+        /// Bound on the covariance's largest eigenvalue against wind-up (default 1e6).
         #[serde(default = "RlsSpecDefaults::max_covariance")]
         max_covariance: f64,
     },
     /// Normalised gradient Ẑ' = Γ Yᵀ(X − YẐ)/(1 + ν‖Y‖²).
     Gradient {
-        /// Γ (default 10).
-        #[serde(default = "default_gain")]
+        /// Γ (default 100).
+        #[serde(default = "default_gradient_gain")]
         gain: GainSpec,
         /// ν (default 1).
-        #[serde(default = "default_forgetting")]
+        #[serde(default = "default_gradient_normalisation")]
         normalisation: f64,
     },
     /// Dynamic regressor extension and mixing, per block.
     Drem {
-        /// Γ (default 10).
-        #[serde(default = "default_gain")]
+        /// Γ (default 100).
+        #[serde(default = "default_drem_gain")]
         gain: GainSpec,
         /// ℓ [1/s] (default 1).
         #[serde(default = "default_forgetting")]
@@ -108,7 +127,7 @@ impl RlsSpecDefaults {
         RlsConfig::default().initial_covariance
     }
     fn max_covariance() -> f64 {
-        1e4
+        RlsConfig::default().max_covariance.unwrap_or(1e6)
     }
 }
 

@@ -91,6 +91,10 @@ pub enum Expectation {
         param: ParamName,
         /// Minimum final error [%] of |truth|.
         min_percent: f64,
+        /// For a parameter whose truth is (near) zero: the error is taken relative to `max(|truth|, this)`, so
+        /// `absolute_floor: 1` makes `min_percent` a percentage of 1 (an absolute error). Default 0 (relative).
+        #[serde(default)]
+        absolute_floor: f64,
     },
     /// Whether a block of P is excited by the end of the run (λmin above the estimator's threshold at some time).
     Excitation {
@@ -140,8 +144,11 @@ impl Expectation {
                 }
                 Ok(())
             }
-            Expectation::Biased { estimator, min_percent, .. } => {
+            Expectation::Biased { estimator, min_percent, absolute_floor, .. } => {
                 known(estimator)?;
+                if !(absolute_floor.is_finite() && *absolute_floor >= 0.0) {
+                    return Err(("absolute_floor".into(), format!("must be ≥ 0, got {absolute_floor}")));
+                }
                 if !(min_percent.is_finite() && *min_percent >= 0.0) {
                     return Err(("min_percent".into(), format!("must be ≥ 0, got {min_percent}")));
                 }
