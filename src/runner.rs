@@ -377,15 +377,7 @@ impl<'s> Flight<'s> {
             self.next_event += 1;
         }
         let wind: Vector3<f64> = self.gusts.iter().filter(|(a, b, _)| t >= *a && t < *b).map(|(_, _, f)| f).sum();
-        let point = self.reference.sample(t);
-        self.setpoint = Setpoint {
-            position_world_m: point.position_world_m,
-            velocity_world_m_s: point.velocity_world_m_s,
-            acceleration_world_m_s2: point.acceleration_world_m_s2,
-            jerk_world_m_s3: point.jerk_world_m_s3,
-            yaw_rad: point.yaw_rad,
-            yaw_rate_rad_s: point.yaw_rate_rad_s,
-        };
+        self.setpoint = self.reference.sample(t).into();
         self.truth_before = *world.state(id).map_err(build)?;
         let nav = match self.scenario.controller.feedback {
             Feedback::Truth => nav_from_truth(&self.truth_before),

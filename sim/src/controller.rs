@@ -166,6 +166,20 @@ pub struct Setpoint {
     pub yaw_rate_rad_s: f64,
 }
 
+impl From<crate::trajectory::ReferencePoint> for Setpoint {
+    /// The part of a reference point the controller tracks (the yaw acceleration is not used).
+    fn from(p: crate::trajectory::ReferencePoint) -> Self {
+        Self {
+            position_world_m: p.position_world_m,
+            velocity_world_m_s: p.velocity_world_m_s,
+            acceleration_world_m_s2: p.acceleration_world_m_s2,
+            jerk_world_m_s3: p.jerk_world_m_s3,
+            yaw_rad: p.yaw_rad,
+            yaw_rate_rad_s: p.yaw_rate_rad_s,
+        }
+    }
+}
+
 impl Setpoint {
     /// Hold still at `position_world_m` with yaw 0.
     pub fn hold(position_world_m: Vector3<f64>) -> Self {

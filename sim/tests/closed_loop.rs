@@ -94,17 +94,7 @@ fn tracks_a_circle_from_the_reference_module() {
     use quadest_sim::trajectory::{CircleConfig, Reference, ReferenceConfig, TrajectoryConfig};
     let circle = CircleConfig { ramp_s: 3.0, ..CircleConfig::new([0.0, 0.0, 2.0], 1.5, 6.0) };
     let reference = Reference::new(&ReferenceConfig::single(TrajectoryConfig::Circle(circle))).unwrap();
-    let to_setpoint = |t: f64| {
-        let p = reference.sample(t);
-        Setpoint {
-            position_world_m: p.position_world_m,
-            velocity_world_m_s: p.velocity_world_m_s,
-            acceleration_world_m_s2: p.acceleration_world_m_s2,
-            jerk_world_m_s3: p.jerk_world_m_s3,
-            yaw_rad: p.yaw_rad,
-            yaw_rate_rad_s: p.yaw_rate_rad_s,
-        }
-    };
+    let to_setpoint = |t: f64| Setpoint::from(reference.sample(t));
     let start = reference.sample(0.0).position_world_m;
     let history = fly(15.0, start, to_setpoint);
     let tracked: Vec<_> = history.iter().filter(|(_, s)| s.time_s > 6.0).collect();
