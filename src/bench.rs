@@ -44,19 +44,18 @@ fn time<F: FnMut()>(mut f: F) -> f64 {
 }
 
 fn closed_loop(steps: usize) {
+    use quadest_sim::trajectory::{Figure8Config, Reference, ReferenceConfig, TrajectoryConfig};
     let Ok(mut world) = World::new(WorldConfig::default()) else { return };
     let mut config = RigConfig::table1();
-    config.initial = InitialState::at_rest(Vector3::new(0.0, 0.0, 1.0));
+    config.initial = InitialState::at_rest(Vector3::new(0.0, 0.0, 1.5));
     config.start_in_hover = true;
     let Ok(mut rig) = Rig::new(&mut world, &config, Vector3::zeros()) else { return };
+    let figure8 = Figure8Config { ramp_s: 2.0, ..Figure8Config::new([0.0, 0.0, 1.5], 1.0, 0.5, 8.0) };
+    let Ok(reference) = Reference::new(&ReferenceConfig::single(TrajectoryConfig::Figure8(figure8))) else { return };
     for _ in 0..steps {
-        let t = world.time_s();
         let Ok(state) = world.state(rig.id()) else { return };
         let nav = nav_from_truth(state);
-        let sp = Setpoint {
-            position_world_m: Vector3::new(t.sin(), 0.5 * (2.0 * t).sin(), 1.0),
-            ..Setpoint::hold(Vector3::new(0.0, 0.0, 1.0))
-        };
+        let sp = Setpoint::from(reference.sample(world.time_s()));
         let _ = rig.command(&mut world, &nav, &sp, &Vector4::zeros(), &Vector3::zeros());
         world.step();
     }
@@ -124,7 +123,7 @@ pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
     );
     let _ = writeln!(
         out,
-        "closed loop (rapier + rotors + controller)    {:>8.3} µs/step ({:.2}× bare rapier)",
+        "closed loop, figure-8 (rapier + rotors +      {:>8.3} µs/step ({:.2}× bare rapier)\n  controller, on truth)",
         us(closed),
         closed / bare1
     );

@@ -256,6 +256,8 @@ pub struct Rotors {
     efficiency: Vector4<f64>,
     /// Last saturation report.
     saturation: Saturation,
+    /// `(dt, 1 − e^(−dt/τ))` of the last step: the lag's blend factor, recomputed only when dt changes.
+    blend: (f64, f64),
 }
 
 /// What the rotors did over one step.
@@ -280,6 +282,7 @@ impl Rotors {
             speeds_rad_s: Vector4::zeros(),
             efficiency: Vector4::repeat(1.0),
             saturation: Saturation::default(),
+            blend: (f64::NAN, 1.0),
         })
     }
 
@@ -308,8 +311,11 @@ impl Rotors {
         let (thrusts_cmd, saturation) = self.mixer.allocate(u);
         self.saturation = saturation;
         let kf = self.config.thrust_coefficient_n_per_rad2_s2;
-        let tau = self.config.motor_time_constant_s;
-        let blend = if tau > 0.0 { 1.0 - (-dt_s / tau).exp() } else { 1.0 };
+        if self.blend.0 != dt_s {
+            let tau = self.config.motor_time_constant_s;
+            self.blend = (dt_s, if tau > 0.0 { 1.0 - (-dt_s / tau).exp() } else { 1.0 });
+        }
+        let blend = self.blend.1;
         for i in 0..4 {
             let target = (thrusts_cmd[i] / kf).max(0.0).sqrt();
             self.speeds_rad_s[i] += (target - self.speeds_rad_s[i]) * blend;

@@ -195,15 +195,14 @@ impl DlpfDesign {
     /// Like [`DlpfDesign::for_config`], solved once per process and then looked up (a Monte Carlo study builds
     /// thousands of devices; the design depends on `sensor` and `dlpf_cfg` only).
     pub fn cached(sensor: DlpfSensor, dlpf_cfg: u8) -> Option<Self> {
-        static TABLE: std::sync::OnceLock<[[Option<DlpfDesign>; 7]; 2]> = std::sync::OnceLock::new();
-        let table = TABLE.get_or_init(|| {
-            [DlpfSensor::Gyro, DlpfSensor::Accel].map(|s| std::array::from_fn(|cfg| Self::for_config(s, cfg as u8)))
-        });
+        // One lazily solved entry per (sensor, DLPF_CFG): a process pays only for the settings it uses.
+        type Entry = std::sync::OnceLock<Option<DlpfDesign>>;
+        static TABLE: [[Entry; 7]; 2] = [const { [const { Entry::new() }; 7] }; 2];
         let row = match sensor {
-            DlpfSensor::Gyro => &table[0],
-            DlpfSensor::Accel => &table[1],
+            DlpfSensor::Gyro => &TABLE[0],
+            DlpfSensor::Accel => &TABLE[1],
         };
-        row.get(usize::from(dlpf_cfg)).copied().flatten()
+        row.get(usize::from(dlpf_cfg)).and_then(|entry| *entry.get_or_init(|| Self::for_config(sensor, dlpf_cfg)))
     }
 
     /// The filter modelling `sensor` at register value `dlpf_cfg` (0–6), or `None` for other values.
