@@ -32,6 +32,19 @@ monte_carlo:
     vehicle.mass_kg: {uniform: [0.22, 0.28]}
 ";
 
+/// Recorded/unrecorded run pairs per round.
+const RECORDING_PAIRS_PER_ROUND: usize = 3;
+
+/// As `quadest run` does: start the file, fly streaming the trace to it, finish it.
+fn fly_and_record(scenario: &Scenario, options: RunOptions, path: &std::path::Path) -> Result<(), String> {
+    let meta = crate::runner::recording_meta(scenario, BENCH_SCENARIO);
+    let names = crate::runner::estimator_names(scenario);
+    let expected = crate::recording::expected_samples(scenario);
+    let mut writer = crate::recording::RrdWriter::start(path, &meta, &names, expected).map_err(|e| e.to_string())?;
+    let result = crate::recording::run_recorded(scenario, options, &mut writer).map_err(|e| e.to_string())?;
+    writer.finish(&result.trace, &result.outcome.to_string()).map(drop).map_err(|e| e.to_string())
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -77,6 +90,7 @@ pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
     let mut closed = Vec::new();
     let mut pipeline = Vec::new();
     let mut recorded = Vec::new();
+    let mut ratios = Vec::new();
     let mut mc = [Vec::new(), Vec::new()];
     for _ in 0..rounds.max(1) {
         let mut r1 = BareRapier::new(1);
@@ -85,21 +99,22 @@ pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
         bare32.push(time(|| (0..steps / 8).for_each(|_| r32.step())) / (steps / 8 * 32) as f64);
         closed.push(time(|| closed_loop(steps)) / steps as f64);
         let options = RunOptions { run_seed: 5, ..RunOptions::default() };
-        pipeline.push(time(|| drop(black_box(run(&scenario, options)))) / steps_per_run);
-        let mut failed = None;
-        recorded.push(
-            time(|| {
-                let result = run(&scenario, RunOptions { record: true, ..options });
-                if let Ok(r) = result {
-                    let meta = crate::trace::RecordingMeta { scenario_name: "bench".into(), ..Default::default() };
-                    if let Err(e) = crate::recording::write_rrd(&record_path, &r.trace, &meta) {
-                        failed = Some(e.to_string());
-                    }
+        // The recording cost is a ratio of neighbours: each recorded run against the unrecorded run just before it,
+        // so that the machine's drifting speed (a shared host) cancels out of each pair.
+        for _ in 0..RECORDING_PAIRS_PER_ROUND {
+            let plain = time(|| drop(black_box(run(&scenario, options))));
+            let mut failed = None;
+            let with_file = time(|| {
+                if let Err(e) = fly_and_record(&scenario, options, &record_path) {
+                    failed = Some(e);
                 }
-            }) / steps_per_run,
-        );
-        if let Some(e) = failed {
-            return Err(e);
+            });
+            if let Some(e) = failed {
+                return Err(e);
+            }
+            pipeline.push(plain / steps_per_run);
+            recorded.push(with_file / steps_per_run);
+            ratios.push(with_file / plain);
         }
         for (k, jobs) in [1_usize, 2].iter().enumerate() {
             let mut flown = 0;
@@ -107,9 +122,10 @@ pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
             mc[k].push(flown as f64 / secs);
         }
     }
+    let file_bytes = std::fs::metadata(&record_path).map_or(0, |m| m.len());
     let _ = std::fs::remove_file(&record_path);
     let (bare1, bare32, closed) = (median(bare1), median(bare32), median(closed));
-    let (pipeline, recorded) = (median(pipeline), median(recorded));
+    let (pipeline, recorded, ratio) = (median(pipeline), median(recorded), median(ratios));
     let (mc1, mc2) = (median(mc[0].clone()), median(mc[1].clone()));
     let us = |s: f64| s * 1e6;
     let mut out = String::new();
@@ -137,9 +153,12 @@ pub fn report(rounds: usize, mc_runs: u64) -> Result<String, String> {
     let _ = writeln!(out, "  attitude filter, adaptive estimator)");
     let _ = writeln!(
         out,
-        "same run recorded at 100 Hz + write_rrd       {:>8.3} µs/step ({:.2}× the run without recording)",
+        "same run recorded at 100 Hz, file written     {:>8.3} µs/step ({:.2}× the run without recording: median of \
+         {} neighbouring pairs; {:.2} MB file)",
         us(recorded),
-        recorded / pipeline
+        ratio,
+        rounds.max(1) * RECORDING_PAIRS_PER_ROUND,
+        file_bytes as f64 / 1e6
     );
     let _ = writeln!(
         out,

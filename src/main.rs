@@ -261,17 +261,25 @@ fn load(path: Option<&Path>) -> Result<(Scenario, String)> {
 
 /// Flies a validated scenario and judges it: the result, the verdicts, and whether it passed.
 fn fly(scenario: &Scenario, record: bool) -> Result<(RunResult, Vec<summary::Verdict>, bool)> {
-    fly_with(scenario, RunOptions { run_seed: scenario.seed, record, capture_log: false })
+    fly_with(scenario, RunOptions { run_seed: scenario.seed, record, capture_log: false }, None)
 }
 
-/// [`fly`] with explicit options; a flight log the scenario cannot give is a usage error (exit 2).
-fn fly_with(scenario: &Scenario, options: RunOptions) -> Result<(RunResult, Vec<summary::Verdict>, bool)> {
-    let result = runner::run(scenario, options)
-        .map_err(|e| match e {
-            runner::RunError::LogNeedsCommonSamples(_) => anyhow::Error::new(UsageError(format!("--log-csv: {e}"))),
-            e => anyhow::Error::new(e),
-        })
-        .with_context(|| format!("running scenario {}", scenario.name))?;
+/// [`fly`] with explicit options, streaming the trace to `writer` if given; a flight log the scenario cannot give
+/// is a usage error (exit 2).
+fn fly_with(
+    scenario: &Scenario,
+    options: RunOptions,
+    writer: Option<&mut quadest::recording::RrdWriter>,
+) -> Result<(RunResult, Vec<summary::Verdict>, bool)> {
+    let result = match writer {
+        Some(writer) => quadest::recording::run_recorded(scenario, options, writer),
+        None => runner::run(scenario, options),
+    }
+    .map_err(|e| match e {
+        runner::RunError::LogNeedsCommonSamples(_) => anyhow::Error::new(UsageError(format!("--log-csv: {e}"))),
+        e => anyhow::Error::new(e),
+    })
+    .with_context(|| format!("running scenario {}", scenario.name))?;
     let verdicts = summary::evaluate(scenario, &result);
     let passed = result.outcome == runner::Outcome::Completed && verdicts.iter().all(|v| v.passed);
     Ok((result, verdicts, passed))
@@ -280,11 +288,25 @@ fn fly_with(scenario: &Scenario, options: RunOptions) -> Result<(RunResult, Vec<
 fn cmd_run(path: Option<&Path>, out: Option<PathBuf>, no_record: bool, log_csv: Option<&Path>) -> Result<u8> {
     let (scenario, text) = load(path)?;
     let options = RunOptions { run_seed: scenario.seed, record: !no_record, capture_log: log_csv.is_some() };
-    let (result, verdicts, passed) = fly_with(&scenario, options)?;
-    emit(&summary::render(&scenario, &result, &verdicts))?;
-    if !no_record {
+    // The recording starts before the flight: its layout is encoded on the other core while the vehicle flies.
+    let mut writer = if no_record {
+        None
+    } else {
         let target = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", scenario.name)));
-        let written = write_recording(&scenario, &text, &result, &target)?;
+        let meta = runner::recording_meta(&scenario, &text);
+        let names = runner::estimator_names(&scenario);
+        let expected = quadest::recording::expected_samples(&scenario);
+        let writer = quadest::recording::RrdWriter::start(&target, &meta, &names, expected)
+            .with_context(|| format!("writing recording {}", target.display()))?;
+        Some(writer)
+    };
+    let (result, verdicts, passed) = fly_with(&scenario, options, writer.as_mut())?;
+    emit(&summary::render(&scenario, &result, &verdicts))?;
+    if let Some(writer) = writer {
+        let target = writer.path().to_path_buf();
+        let written = writer
+            .finish(&result.trace, &result.outcome.to_string())
+            .with_context(|| format!("writing recording {}", target.display()))?;
         println!("recording: {}", written.display());
     }
     if let Some(log_path) = log_csv {
@@ -356,19 +378,6 @@ fn cmd_replay(
         println!("estimates: {}", path.display());
     }
     Ok(EXIT_OK)
-}
-
-fn write_recording(scenario: &Scenario, text: &str, result: &RunResult, target: &Path) -> Result<PathBuf> {
-    let meta = quadest::trace::RecordingMeta {
-        scenario_name: scenario.name.clone(),
-        scenario_yaml: text.to_owned(),
-        seed: scenario.seed,
-        outcome: result.outcome.to_string(),
-        rotor_positions_body_m: result.rotor_positions_body_m,
-        arm_length_m: scenario.vehicle.arm_length_m,
-    };
-    quadest::recording::write_rrd(target, &result.trace, &meta)
-        .with_context(|| format!("writing recording {}", target.display()))
 }
 
 fn cmd_validate(paths: &[PathBuf]) -> Result<u8> {

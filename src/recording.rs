@@ -1,12 +1,15 @@
 //! Rerun recording of a run: a [`Trace`] sent as columns on the `sim_time` timeline, with the scenario as
 //! recording properties and a blueprint built in code.
 //!
-//! [`record`] sends to a stream the caller owns (a viewer, a file, or [`RecordingStream::disabled`], which costs
-//! nothing); [`write_rrd`] writes one self-contained `.rrd` file — recording store and blueprint store together —
-//! atomically. Every sample is on the `sim_time` duration timeline only: data goes out with `send_columns` and
-//! static logs, which never add the wall-clock `log_time` or the `log_tick` timelines.
+//! [`RrdWriter`] records one run into one self-contained `.rrd` file — recording store and blueprint store
+//! together — written atomically; started before the flight, it overlaps most of the encoding with it (see its
+//! docs and `docs/performance.md`). [`write_rrd`] writes a finished trace the same way; [`record`] sends to a
+//! stream the caller owns (a viewer, or [`RecordingStream::disabled`], which costs nothing). Every sample is on
+//! the `sim_time` duration timeline only: data goes out with `send_columns` and static logs, which never add the
+//! wall-clock `log_time` or the `log_tick` timelines.
 //!
-//! Entity tree (`{i}` = 1…7, `{k}` = 1…4, `{axis}` = x, y, z, `{estimator}` = the scenario's estimator name):
+//! Entity tree (`{i}` = 1…7, `{k}` = 1…4, `{estimator}` = the scenario's estimator name). Lines compared in one
+//! plot share an entity as its instances, in the order given, each named by the entity's `SeriesLines` names:
 //!
 //! | path | what |
 //! |---|---|
@@ -15,34 +18,38 @@
 //! | `world/trajectory`, `world/reference` | flown and reference paths (static line strips) |
 //! | `world/reference/setpoint` | reference position per sample |
 //! | `params/a{i}/truth`, `params/a{i}/{estimator}`, `params/a{i}/{estimator}/error` | true value, estimate, estimate − truth |
-//! | `excitation/{estimator}/{block}/lambda_min` | λmin of the blocks `a1`, `a2_a3`, `a4_a5`, `a6_a7` of P |
+//! | `excitation/{estimator}/lambda_min` | λmin of the blocks `a1`, `a2_a3`, `a4_a5`, `a6_a7` of P (4 instances) |
 //! | `estimators/{estimator}/active` | 1 while the estimator is fed (airborne), else 0 |
-//! | `sensors/gyro/{axis}`, `truth/rates/{axis}` | gyro reading and true body rate |
-//! | `sensors/accel/{axis}`, `truth/specific_force/{axis}` | accelerometer reading and true specific force |
-//! | `truth/velocity/{axis}` | true velocity, world frame |
-//! | `inputs/commanded/U{k}`, `inputs/applied/U{k}` | commanded (with excitation) and applied inputs |
-//! | `motors/{k}/speed` | rotor speed |
+//! | `sensors/gyro` | gyro reading x, y, z, then true body rate x, y, z [rad/s] (6 instances) |
+//! | `sensors/accel` | accelerometer reading x, y, z, then true specific force x, y, z [m/s²] (6 instances) |
+//! | `truth/velocity` | true velocity x, y, z, world frame [m/s] (3 instances) |
+//! | `inputs/U{k}` | commanded (with excitation) and applied input (2 instances) |
+//! | `motors/speed` | rotor speeds 1…4 [rad/s] (4 instances) |
 //!
 //! Recording properties: `scenario` (`name`, `yaml`, `seed`) and `run` (`outcome`, `samples`,
 //! `quadest_version`), plus the recording name `"{scenario} (seed {seed})"`.
 //!
-//! Non-finite samples (NaN before a sensor's first reading or an estimator's first update) are left out of their
-//! own series, so a series may hold fewer samples than the trace; the other series are unaffected.
+//! A sample whose time or any of its entity's values is not finite (NaN before a sensor's first reading or an
+//! estimator's first update) is left out of that entity, so an entity may hold fewer samples than the trace; the
+//! other entities are unaffected.
 
 mod blueprint;
 mod paths;
 mod send;
+mod sink;
 
 use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::thread::JoinHandle;
 
 use rerun::RecordingStream;
 use rerun::blueprint::BlueprintActivation;
 use rerun::external::re_log_encoding::EncodeError;
 
 pub use self::blueprint::blueprint;
+use self::sink::EncodingSink;
 use crate::trace::{RecordingMeta, Trace};
 
 /// Name of the only timeline of a recording: simulated time, a duration in seconds from the start of the run.
@@ -110,6 +117,38 @@ pub enum RecordingError {
         /// What failed.
         source: Box<RecordingError>,
     },
+    /// The trace's estimators are not the ones the recording was started with.
+    #[error("cannot record {path}: it was started for estimators {started:?} but the trace has {traced:?}")]
+    EstimatorsChanged {
+        /// Final file path.
+        path: PathBuf,
+        /// Estimator names given to [`RrdWriter::start`].
+        started: Vec<String>,
+        /// Estimator names of the trace given to [`RrdWriter::finish`].
+        traced: Vec<String>,
+    },
+    /// The trace given to [`RrdWriter::finish`] is not the one whose samples were sent while flying.
+    #[error("cannot record {path}: {reason}")]
+    Shrunk {
+        /// Final file path.
+        path: PathBuf,
+        /// What does not match.
+        reason: String,
+    },
+    /// A thread sending part of the recording (the layout, or the samples sent while flying) panicked.
+    #[error("cannot record {path}: a thread sending the recording panicked")]
+    LayoutThread {
+        /// Final file path.
+        path: PathBuf,
+    },
+    /// The recording stream could not be flushed into the encoder.
+    #[error("cannot flush the recording for {path}: {source}")]
+    Flush {
+        /// Final file path.
+        path: PathBuf,
+        /// rerun's reason.
+        source: rerun::sink::SinkFlushError,
+    },
     /// The recording could not be encoded as `.rrd`.
     #[error("cannot encode {path}: {source}")]
     Encode {
@@ -173,7 +212,8 @@ pub fn recording_id(meta: &RecordingMeta) -> String {
     format!("{}-seed-{}", meta.scenario_name, meta.seed)
 }
 
-/// Sends `trace` and `meta` to `rec`: properties, static geometry, every series as columns, and the blueprint.
+/// Sends `trace` and `meta` to `rec`: properties, static geometry and styles, the blueprint, then every series as
+/// columns.
 ///
 /// Returns at once after checking the trace when `rec` is disabled. Sending never adds `log_time`/`log_tick`; the
 /// stream's own settings for them do not matter. The blueprint is skipped when the `RERUN` environment variable
@@ -187,13 +227,17 @@ pub fn record(rec: &RecordingStream, trace: &Trace, meta: &RecordingMeta) -> Res
     if !rec.is_enabled() {
         return Ok(());
     }
-    let sender = send::Sender::new(rec, &trace.time_s);
-    sender.properties(meta, trace.len())?;
-    sender.world(trace, meta)?;
-    sender.signals(trace)?;
-    sender.estimators(trace)?;
+    send_layout(rec, meta, &estimator_names(trace))?;
+    let sender = send::Sender::new(rec);
+    sender.rows(trace, 0..trace.len())?;
+    sender.closing(trace, meta)
+}
+
+/// The part of a recording known before the flight: properties, static geometry, series styles and blueprint.
+fn send_layout(rec: &RecordingStream, meta: &RecordingMeta, estimators: &[&str]) -> Result<(), RecordingError> {
+    send::Sender::new(rec).layout(meta, estimators)?;
     if rerun::decide_logging_enabled(true) {
-        blueprint(trace)
+        blueprint(estimators)
             .send(rec, BlueprintActivation { make_active: true, make_default: true })
             .map_err(|source| RecordingError::Blueprint { source })?;
     }
@@ -202,33 +246,273 @@ pub fn record(rec: &RecordingStream, trace: &Trace, meta: &RecordingMeta) -> Res
 
 /// Writes `trace` as one `.rrd` file at `path` (recording and blueprint stores together) and returns `path`.
 ///
-/// The parent directory is created if needed. The file is encoded in memory, written and synced to a temporary
-/// file in the same directory, then renamed over `path`, so a failure leaves no partial file (and no temporary
-/// file). The stream is enabled whatever the `RERUN` environment variable says: writing a file was asked for.
+/// The same as [`RrdWriter::start`] followed at once by [`RrdWriter::finish`]; start the writer before the flight
+/// instead to overlap the layout's encoding with it.
 ///
 /// # Errors
-/// [`RecordingError::Record`] wrapping a [`record`] error; otherwise an error naming `path` (and the temporary
-/// file) with the encoding or I/O reason.
+/// As [`RrdWriter::start`] and [`RrdWriter::finish`]; an inconsistent trace is refused before anything is created.
 pub fn write_rrd(path: &Path, trace: &Trace, meta: &RecordingMeta) -> Result<PathBuf, RecordingError> {
-    let bytes = encode(path, trace, meta)?;
-    write_atomically(path, &bytes)
+    check(trace).map_err(|source| RecordingError::Record { path: path.to_path_buf(), source: source.into() })?;
+    let names: Vec<String> = trace.estimators.iter().map(|e| e.name.clone()).collect();
+    RrdWriter::start(path, meta, &names, 0)?.finish(trace, &meta.outcome)
+}
+
+/// One `.rrd` file being recorded: started before the flight with what is known then, finished with the samples.
+///
+/// [`RrdWriter::start`] creates a hidden temporary file beside the final one and sends the layout — recording name
+/// and `scenario` property, vehicle drawing, the legend name and colour of every series, the blueprint — from a
+/// background thread; the stream's encoder turns each chunk into `.rrd` bytes and writes them as it arrives, so
+/// this work runs on the second core while the vehicle flies. [`RrdWriter::finish`] sends the samples (encoded
+/// while later columns are still being built), ends the stream, syncs the file and renames it over the final path.
+/// Until then the final path is untouched: dropping the writer (a run that could not be flown) or any failure
+/// removes the temporary file, so there is never a partial recording.
+pub struct RrdWriter {
+    /// Final file path.
+    path: PathBuf,
+    /// The temporary file being written, in the same directory.
+    temp: PathBuf,
+    /// The stream, feeding `sink`.
+    rec: RecordingStream,
+    /// Encodes what `rec` forwards into `temp`.
+    sink: EncodingSink,
+    /// Scenario metadata (its outcome is replaced by `finish`'s).
+    meta: RecordingMeta,
+    /// Estimator names the layout was built for.
+    estimators: Vec<String>,
+    /// The thread sending the layout, until `finish` joins it.
+    layout: Option<JoinHandle<Result<(), RecordingError>>>,
+    /// Trace length at which [`Self::progress`] sends the samples so far (0: never).
+    early_rows: usize,
+    /// Samples already sent (or being sent by `early`).
+    sent_rows: usize,
+    /// The thread sending the early block, until `finish` joins it.
+    early: Option<JoinHandle<Result<(), RecordingError>>>,
+    /// An error met by [`Self::progress`], reported by `finish`.
+    pending: Option<RecordingError>,
+    /// Set once `temp` has become `path`.
+    renamed: bool,
+}
+
+/// Share of the expected samples after which [`RrdWriter::progress`] sends the samples so far.
+///
+/// One early block only: rerun's encoder and the file footer cost mostly per chunk, and every block adds a chunk
+/// per series, while the rows of the early block are encoded on the second core during the rest of the flight.
+/// At 0.8 that encoding (measured ≈ 7 ms for a 10 s flight recorded at 100 Hz) ends before the last fifth of the
+/// flight does; only the last fifth of the rows is left for [`RrdWriter::finish`].
+pub const EARLY_BLOCK_SHARE: f64 = 0.8;
+
+/// Fewest expected samples worth an early block: below, the whole trace goes at the end.
+const EARLY_BLOCK_MIN_SAMPLES: usize = 100;
+
+impl RrdWriter {
+    /// Starts recording the run described by `meta` (its `outcome` is not used) with these estimators, in the
+    /// order of the trace that [`Self::finish`] will get, which should hold about `expected_samples` samples
+    /// (duration × recording rate; 0 if unknown). The parent directory is created if needed. The stream is enabled
+    /// whatever the `RERUN` environment variable says: writing a file was asked for.
+    ///
+    /// # Errors
+    /// [`RecordingError::Record`] wrapping [`RecordingError::EstimatorName`] for an estimator name that cannot be
+    /// an entity path component; [`RecordingError::NoFileName`], [`RecordingError::CreateDir`] or
+    /// [`RecordingError::Write`] when the file cannot be created; [`RecordingError::Stream`] or
+    /// [`RecordingError::Encode`] if rerun cannot set up the stream.
+    pub fn start(
+        path: &Path,
+        meta: &RecordingMeta,
+        estimators: &[String],
+        expected_samples: usize,
+    ) -> Result<Self, RecordingError> {
+        let wrap = |source: RecordingError| RecordingError::Record { path: path.to_path_buf(), source: source.into() };
+        check_names(estimators.iter().map(String::as_str)).map_err(wrap)?;
+        let (temp, file) = create_temp(path)?;
+        let fail = |error: RecordingError| {
+            remove_quietly(&temp);
+            error
+        };
+        let sink = EncodingSink::new(file)
+            .map_err(|source| fail(RecordingError::Encode { path: path.to_path_buf(), source }))?;
+        let rec = rerun::RecordingStreamBuilder::new(application_id(meta))
+            .recording_id(recording_id(meta))
+            .enabled(true)
+            .buffered()
+            .map_err(|source| fail(RecordingError::Stream { path: path.to_path_buf(), source }))?;
+        rec.set_log_time_enabled(false);
+        rec.set_log_tick_enabled(false);
+        rec.set_sink(Box::new(sink.clone()));
+
+        let mut writer = Self {
+            path: path.to_path_buf(),
+            temp,
+            rec,
+            sink,
+            meta: meta.clone(),
+            estimators: estimators.to_vec(),
+            layout: None,
+            early_rows: if expected_samples >= EARLY_BLOCK_MIN_SAMPLES {
+                (EARLY_BLOCK_SHARE * expected_samples as f64) as usize
+            } else {
+                0
+            },
+            sent_rows: 0,
+            early: None,
+            pending: None,
+            renamed: false,
+        };
+        let (thread_rec, thread_meta, thread_names) = (writer.rec.clone(), meta.clone(), estimators.to_vec());
+        let thread_path = path.to_path_buf();
+        let layout = move || {
+            let names: Vec<&str> = thread_names.iter().map(String::as_str).collect();
+            send_layout(&thread_rec, &thread_meta, &names)?;
+            // Static rows wait in rerun's batcher until a flush: push them to the encoder now, during the flight.
+            thread_rec.flush_async().map_err(|source| RecordingError::Flush { path: thread_path.clone(), source })
+        };
+        match std::thread::Builder::new().name("quadest-rrd-layout".to_owned()).spawn(layout.clone()) {
+            Ok(handle) => writer.layout = Some(handle),
+            Err(_) => layout().map_err(wrap)?, // No thread to spare: send it now (the drop removes the file).
+        }
+        Ok(writer)
+    }
+
+    /// Final path of the file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Called with the growing trace while flying (see [`crate::runner::run_observed`]): once it holds
+    /// [`EARLY_BLOCK_SHARE`] of the expected samples, hands a copy of those samples to a background thread that
+    /// sends them, so that building and encoding their columns overlaps the rest of the flight instead of
+    /// stopping it (the copy costs ≈ 0.1 ms; building the columns ≈ 3 ms). Does nothing otherwise; an error is
+    /// kept and returned by [`Self::finish`].
+    pub fn progress(&mut self, trace: &Trace) {
+        if self.early_rows == 0 || self.sent_rows > 0 || self.pending.is_some() || trace.len() < self.early_rows {
+            return;
+        }
+        if let Err(error) = self.check_trace(trace) {
+            self.pending = Some(error);
+            return;
+        }
+        let rows = trace.len();
+        let (copy, rec, path) = (trace.clone(), self.rec.clone(), self.path.clone());
+        let send = move || {
+            send::Sender::new(&rec)
+                .rows(&copy, 0..rows)
+                .map_err(|source| RecordingError::Record { path, source: source.into() })
+        };
+        match std::thread::Builder::new().name("quadest-rrd-early".to_owned()).spawn(send) {
+            Ok(handle) => self.early = Some(handle),
+            Err(_) => return, // No thread to spare: everything goes at the end.
+        }
+        self.sent_rows = rows;
+    }
+
+    /// `trace` is consistent and has the estimators the layout was built for.
+    fn check_trace(&self, trace: &Trace) -> Result<(), RecordingError> {
+        check(trace).map_err(|source| RecordingError::Record { path: self.path.clone(), source: source.into() })?;
+        if trace.estimators.iter().map(|e| &e.name).eq(&self.estimators) {
+            Ok(())
+        } else {
+            Err(RecordingError::EstimatorsChanged {
+                path: self.path.clone(),
+                started: self.estimators.clone(),
+                traced: estimator_names(trace).into_iter().map(str::to_owned).collect(),
+            })
+        }
+    }
+
+    /// Sends the samples of `trace` with the run's `outcome`, ends the stream and moves the complete, synced file
+    /// to its final path, which it returns.
+    ///
+    /// # Errors
+    /// [`RecordingError::Record`] for an inconsistent trace or a failed send, [`RecordingError::EstimatorsChanged`]
+    /// when the trace's estimators are not those given to [`Self::start`]; otherwise an error naming the path (and
+    /// the temporary file) with the encoding or I/O reason. A failure leaves no partial file and no temporary file.
+    pub fn finish(mut self, trace: &Trace, outcome: &str) -> Result<PathBuf, RecordingError> {
+        let path = self.path.clone();
+        let wrap = |source: RecordingError| RecordingError::Record { path: path.clone(), source: source.into() };
+        if let Some(error) = self.pending.take() {
+            return Err(error);
+        }
+        self.check_trace(trace)?;
+        if trace.len() < self.sent_rows {
+            let reason = format!("{} samples were sent while flying but the trace has {}", self.sent_rows, trace.len());
+            return Err(RecordingError::Shrunk { path, reason });
+        }
+        let meta = RecordingMeta { outcome: outcome.to_owned(), ..self.meta.clone() };
+        let sender = send::Sender::new(&self.rec);
+        sender.rows(trace, self.sent_rows..trace.len()).map_err(wrap)?;
+        sender.closing(trace, &meta).map_err(wrap)?;
+        if let Some(layout) = self.layout.take() {
+            layout.join().map_err(|_panic| RecordingError::LayoutThread { path: path.clone() })?.map_err(wrap)?;
+        }
+        if let Some(early) = self.early.take() {
+            early.join().map_err(|_panic| RecordingError::LayoutThread { path: path.clone() })??;
+        }
+        self.rec.flush_blocking().map_err(|source| RecordingError::Flush { path: path.clone(), source })?;
+        let write_error = |source| RecordingError::Write { path: path.clone(), temp: self.temp.clone(), source };
+        let file = self.sink.finish().map_err(|source| match source {
+            EncodeError::Write(io) => write_error(io),
+            source => RecordingError::Encode { path: path.clone(), source },
+        })?;
+        file.sync_all().map_err(write_error)?;
+        drop(file);
+        fs::rename(&self.temp, &path).map_err(|source| RecordingError::Rename {
+            path: path.clone(),
+            temp: self.temp.clone(),
+            source,
+        })?;
+        self.renamed = true;
+        Ok(path)
+    }
+}
+
+/// Flies `scenario` (already validated) with trace capture on, handing the growing trace to
+/// [`RrdWriter::progress`]; then pass the result's trace to [`RrdWriter::finish`].
+///
+/// # Errors
+/// The run's error: the writer is then dropped by the caller and leaves no file.
+pub fn run_recorded(
+    scenario: &crate::scenario::Scenario,
+    options: crate::runner::RunOptions,
+    writer: &mut RrdWriter,
+) -> Result<crate::runner::RunResult, crate::runner::RunError> {
+    let options = crate::runner::RunOptions { record: true, ..options };
+    crate::runner::run_observed(scenario, options, &mut |trace| writer.progress(trace))
+}
+
+/// Samples a recording of `scenario` holds when it flies its whole duration.
+pub fn expected_samples(scenario: &crate::scenario::Scenario) -> usize {
+    let samples = scenario.duration_s * scenario.recording.rate_hz;
+    if samples.is_finite() && samples > 0.0 { samples as usize + 1 } else { 0 }
+}
+
+impl Drop for RrdWriter {
+    fn drop(&mut self) {
+        if !self.renamed {
+            remove_quietly(&self.temp);
+        }
+    }
+}
+
+impl std::fmt::Debug for RrdWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RrdWriter").field("path", &self.path).field("estimators", &self.estimators).finish()
+    }
+}
+
+/// The trace's estimator names, in order.
+fn estimator_names(trace: &Trace) -> Vec<&str> {
+    trace.estimators.iter().map(|e| e.name.as_str()).collect()
 }
 
 /// Writes `bytes` to `path` through a synced temporary file in the same directory and a rename, creating the
 /// directory if needed; a failure leaves neither a partial file nor the temporary one.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<PathBuf, RecordingError> {
-    let file_name = path.file_name().ok_or_else(|| RecordingError::NoFileName { path: path.to_path_buf() })?;
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    fs::create_dir_all(dir).map_err(|source| RecordingError::CreateDir { path: dir.to_path_buf(), source })?;
-
-    let temp = dir.join(temp_file_name(file_name));
-    if let Err(source) = write_synced(&temp, bytes) {
+    let (temp, mut file) = create_temp(path)?;
+    if let Err(source) = file.write_all(bytes).and_then(|()| file.sync_all()) {
+        drop(file);
         remove_quietly(&temp);
         return Err(RecordingError::Write { path: path.to_path_buf(), temp, source });
     }
+    drop(file);
     if let Err(source) = fs::rename(&temp, path) {
         remove_quietly(&temp);
         return Err(RecordingError::Rename { path: path.to_path_buf(), temp, source });
@@ -236,18 +520,19 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<PathBuf, Rec
     Ok(path.to_path_buf())
 }
 
-/// Records into an in-memory stream and encodes it as `.rrd` bytes.
-fn encode(path: &Path, trace: &Trace, meta: &RecordingMeta) -> Result<Vec<u8>, RecordingError> {
-    let (rec, storage) = rerun::RecordingStreamBuilder::new(application_id(meta))
-        .recording_id(recording_id(meta))
-        .enabled(true)
-        .memory()
-        .map_err(|source| RecordingError::Stream { path: path.to_path_buf(), source })?;
-    rec.set_log_time_enabled(false);
-    rec.set_log_tick_enabled(false);
-    record(&rec, trace, meta)
-        .map_err(|source| RecordingError::Record { path: path.to_path_buf(), source: source.into() })?;
-    storage.drain_as_bytes().map_err(|source| RecordingError::Encode { path: path.to_path_buf(), source })
+/// Creates the directory of `path` if needed and a new hidden temporary file beside `path`.
+fn create_temp(path: &Path) -> Result<(PathBuf, fs::File), RecordingError> {
+    let file_name = path.file_name().ok_or_else(|| RecordingError::NoFileName { path: path.to_path_buf() })?;
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    fs::create_dir_all(dir).map_err(|source| RecordingError::CreateDir { path: dir.to_path_buf(), source })?;
+    let temp = dir.join(temp_file_name(file_name));
+    match fs::OpenOptions::new().write(true).create_new(true).open(&temp) {
+        Ok(file) => Ok((temp, file)),
+        Err(source) => Err(RecordingError::Write { path: path.to_path_buf(), temp, source }),
+    }
 }
 
 /// Checks that every column has one entry per time sample and that estimator names are usable path components.
@@ -273,22 +558,30 @@ fn check(trace: &Trace) -> Result<(), RecordingError> {
     length("rotor_speeds_rad_s", trace.rotor_speeds_rad_s.len())?;
     length("truth_params", trace.truth_params.len())?;
 
-    let mut seen = std::collections::HashSet::new();
+    check_names(trace.estimators.iter().map(|e| e.name.as_str()))?;
     for estimator in &trace.estimators {
         let name = &estimator.name;
-        let invalid = |reason| Err(RecordingError::EstimatorName { name: name.clone(), reason });
+        length(&format!("estimators[{name}].estimates"), estimator.estimates.len())?;
+        length(&format!("estimators[{name}].lambda_min_blocks"), estimator.lambda_min_blocks.len())?;
+        length(&format!("estimators[{name}].active"), estimator.active.len())?;
+    }
+    Ok(())
+}
+
+/// Checks that estimator names are usable, distinct entity path components.
+fn check_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<(), RecordingError> {
+    let mut seen = std::collections::HashSet::new();
+    for name in names {
+        let invalid = |reason| Err(RecordingError::EstimatorName { name: name.to_owned(), reason });
         if name.is_empty() {
             return invalid("empty");
         }
         if name == paths::TRUTH {
             return invalid("`truth` is the path of the true parameters");
         }
-        if !seen.insert(name.as_str()) {
+        if !seen.insert(name) {
             return invalid("two estimators have this name");
         }
-        length(&format!("estimators[{name}].estimates"), estimator.estimates.len())?;
-        length(&format!("estimators[{name}].lambda_min_blocks"), estimator.lambda_min_blocks.len())?;
-        length(&format!("estimators[{name}].active"), estimator.active.len())?;
     }
     Ok(())
 }
@@ -301,13 +594,6 @@ fn temp_file_name(file_name: &std::ffi::OsStr) -> PathBuf {
     name.push(file_name);
     name.push(format!(".{}.{n}.tmp", std::process::id()));
     PathBuf::from(name)
-}
-
-/// Creates `path` (which must not exist), writes `bytes` and syncs them to disk.
-fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut file = fs::OpenOptions::new().write(true).create_new(true).open(path)?;
-    file.write_all(bytes)?;
-    file.sync_all()
 }
 
 /// Best-effort clean-up of a temporary file after a failure: the original error is the one reported, and a file

@@ -556,9 +556,39 @@ impl<'s> Flight<'s> {
     }
 }
 
+/// What a recording of `scenario` (whose file text is `yaml`) shows before it is flown: name, text, seed and the
+/// vehicle's rotor positions; the outcome is left empty for the run to fill in.
+pub fn recording_meta(scenario: &Scenario, yaml: &str) -> crate::trace::RecordingMeta {
+    let rotors = quadest_sim::rotor::Mixer::new(&scenario.rotors, scenario.vehicle.arm_length_m);
+    crate::trace::RecordingMeta {
+        scenario_name: scenario.name.clone(),
+        scenario_yaml: yaml.to_owned(),
+        seed: scenario.seed,
+        outcome: String::new(),
+        // A validated scenario always has a mixer; without one the drawing falls back to the body box.
+        rotor_positions_body_m: rotors.map_or([[0.0; 3]; 4], |m| m.rotor_positions_body_m().map(|p| p.into())),
+        arm_length_m: scenario.vehicle.arm_length_m,
+    }
+}
+
+/// Names of the scenario's estimators, in the order of the run's trace.
+pub fn estimator_names(scenario: &Scenario) -> Vec<String> {
+    scenario.estimators.iter().map(|e| e.name.clone()).collect()
+}
+
 /// Flies `scenario` (already validated) once, alone in its world.
 pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunError> {
-    let mut results = run_batch(&[(scenario, options)], &[Vector3::zeros()])?;
+    run_observed(scenario, options, &mut |_| {})
+}
+
+/// [`run`], handing `observer` the trace each time a recording sample has been added to it (never when
+/// [`RunOptions::record`] is off) — e.g. to stream the recording while the vehicle flies.
+pub fn run_observed(
+    scenario: &Scenario,
+    options: RunOptions,
+    observer: &mut dyn FnMut(&Trace),
+) -> Result<RunResult, RunError> {
+    let mut results = fly_batch(&[(scenario, options)], &[Vector3::zeros()], &mut |_, trace| observer(trace))?;
     results.pop().ok_or_else(|| build("no result"))
 }
 
@@ -568,6 +598,15 @@ pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunErr
 pub fn run_batch(
     runs: &[(&Scenario, RunOptions)],
     origins_world_m: &[Vector3<f64>],
+) -> Result<Vec<RunResult>, RunError> {
+    fly_batch(runs, origins_world_m, &mut |_, _| {})
+}
+
+/// [`run_batch`], handing `observer` (run index, trace) each time a recording sample was added to a run's trace.
+fn fly_batch(
+    runs: &[(&Scenario, RunOptions)],
+    origins_world_m: &[Vector3<f64>],
+    observer: &mut dyn FnMut(usize, &Trace),
 ) -> Result<Vec<RunResult>, RunError> {
     let Some((first, _)) = runs.first() else {
         return Ok(Vec::new());
@@ -597,9 +636,13 @@ pub fn run_batch(
             break;
         }
         world.step();
-        for flight in flights.iter_mut() {
+        for (index, flight) in flights.iter_mut().enumerate() {
             let was_running = flight.rig_step.is_some();
+            let samples = flight.trace.len();
             flight.after_step(&world)?;
+            if flight.trace.len() != samples {
+                observer(index, &flight.trace);
+            }
             if was_running && flight.is_done() {
                 world.retire(flight.rig.id()).map_err(build)?;
             }

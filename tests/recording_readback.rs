@@ -135,6 +135,17 @@ fn temporal_rows(chunks: &[Chunk], component: ComponentIdentifier) -> BTreeMap<S
     rows
 }
 
+/// The distinct numbers of instances per row of `component` on `entity`.
+fn instances(chunks: &[Chunk], entity: &str, component: ComponentIdentifier) -> Vec<usize> {
+    let mut counts = BTreeSet::new();
+    for chunk in chunks.iter().filter(|c| c.entity_path().to_string() == entity) {
+        if let Some(list) = chunk.components().get_array(component) {
+            counts.extend(list.offsets().windows(2).map(|w| (w[1] - w[0]) as usize));
+        }
+    }
+    counts.into_iter().collect()
+}
+
 /// All string values of `component` on `entity`.
 fn strings(chunks: &[Chunk], entity: &str, component: &'static str) -> Vec<String> {
     chunks
@@ -170,22 +181,29 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
         assert_eq!(rows.get(&format!("/params/a{i}/rls/error")), Some(&(SAMPLES - RLS_LATE)), "a{i} rls error");
     }
     for estimator in ["adaptive", "rls"] {
-        for block in ["a1", "a2_a3", "a4_a5", "a6_a7"] {
-            let entity = format!("/excitation/{estimator}/{block}/lambda_min");
-            assert_eq!(rows.get(&entity), Some(&SAMPLES), "{entity}");
-        }
+        let entity = format!("/excitation/{estimator}/lambda_min");
+        assert_eq!(rows.get(&entity), Some(&SAMPLES), "{entity}");
+        assert_eq!(instances(&back.recording, &entity, scalars), [4], "{entity}: one line per block");
+        assert_eq!(rows.get(&format!("/estimators/{estimator}/active")), Some(&SAMPLES));
     }
-    for axis in ["x", "y", "z"] {
-        assert_eq!(rows.get(&format!("/sensors/gyro/{axis}")), Some(&(SAMPLES - 1)), "gyro {axis}");
-        assert_eq!(rows.get(&format!("/truth/rates/{axis}")), Some(&SAMPLES));
-        assert_eq!(rows.get(&format!("/sensors/accel/{axis}")), Some(&SAMPLES));
-        assert_eq!(rows.get(&format!("/truth/specific_force/{axis}")), Some(&SAMPLES));
-    }
+    // Measured and true axes share an entity; a row is kept only where all its lines are finite (gyro[0] is NaN).
+    assert_eq!(rows.get("/sensors/gyro"), Some(&(SAMPLES - 1)), "gyro");
+    assert_eq!(rows.get("/sensors/accel"), Some(&SAMPLES), "accel");
+    assert_eq!(instances(&back.recording, "/sensors/gyro", scalars), [6]);
+    assert_eq!(
+        strings(&back.recording, "/sensors/gyro", "SeriesLines:names"),
+        ["gyro x", "gyro y", "gyro z", "true rate x", "true rate y", "true rate z"]
+    );
     for k in 1..=4 {
-        assert_eq!(rows.get(&format!("/inputs/commanded/U{k}")), Some(&SAMPLES));
-        assert_eq!(rows.get(&format!("/inputs/applied/U{k}")), Some(&SAMPLES));
-        assert_eq!(rows.get(&format!("/motors/{k}/speed")), Some(&SAMPLES));
+        assert_eq!(rows.get(&format!("/inputs/U{k}")), Some(&SAMPLES));
+        assert_eq!(
+            strings(&back.recording, &format!("/inputs/U{k}"), "SeriesLines:names"),
+            [format!("U{k} commanded"), format!("U{k} applied")]
+        );
     }
+    assert_eq!(rows.get("/motors/speed"), Some(&SAMPLES));
+    assert_eq!(instances(&back.recording, "/motors/speed", scalars), [4]);
+    assert_eq!(rows.get("/truth/velocity"), Some(&SAMPLES));
     let translation = rerun::Transform3D::descriptor_translation().component;
     assert_eq!(temporal_rows(&back.recording, translation).get("/world/vehicle"), Some(&SAMPLES), "vehicle pose");
     for entity in ["/world/trajectory", "/world/reference", "/world/vehicle/arms"] {
@@ -304,5 +322,93 @@ fn empty_trace_still_writes_properties_and_blueprint() {
     let back = read(&path);
     assert_eq!(strings(&back.recording, "/__properties/scenario", "yaml"), [YAML]);
     assert_eq!(back.blueprint_stores.len(), 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The first `n` samples of `trace`, as the flight has them after `n` recording ticks.
+fn prefix(trace: &Trace, n: usize) -> Trace {
+    let mut t = trace.clone();
+    t.time_s.truncate(n);
+    t.position_world_m.truncate(n);
+    t.world_from_body_xyzw.truncate(n);
+    t.velocity_world_m_s.truncate(n);
+    t.reference_position_world_m.truncate(n);
+    t.rates_true_body_rad_s.truncate(n);
+    t.gyro_body_rad_s.truncate(n);
+    t.specific_force_true_body_m_s2.truncate(n);
+    t.accel_body_m_s2.truncate(n);
+    t.inputs_commanded.truncate(n);
+    t.inputs_applied.truncate(n);
+    t.rotor_speeds_rad_s.truncate(n);
+    t.truth_params.truncate(n);
+    for e in &mut t.estimators {
+        e.estimates.truncate(n);
+        e.lambda_min_blocks.truncate(n);
+        e.active.truncate(n);
+    }
+    t
+}
+
+/// Every (entity, sim_time) sample of `component` in the temporal chunks.
+fn samples(chunks: &[Chunk], component: ComponentIdentifier) -> BTreeSet<(String, i64)> {
+    let mut out = BTreeSet::new();
+    for chunk in chunks.iter().filter(|c| !c.is_static() && c.components().get_array(component).is_some()) {
+        let times = chunk.timelines()[&"sim_time".into()].times_raw().to_vec();
+        out.extend(times.into_iter().map(|t| (chunk.entity_path().to_string(), t)));
+    }
+    out
+}
+
+#[test]
+fn recording_streamed_while_flying_holds_the_same_samples_as_one_written_at_once() {
+    let dir = unique_dir("streamed");
+    let full = trace();
+    let names: Vec<String> = full.estimators.iter().map(|e| e.name.clone()).collect();
+    let mut writer = recording::RrdWriter::start(&dir.join("streamed.rrd"), &meta(), &names, SAMPLES).unwrap();
+    for n in (1..=SAMPLES).step_by(25) {
+        writer.progress(&prefix(&full, n)); // The runner calls it after every recording tick.
+    }
+    let streamed = read(&writer.finish(&full, "completed").unwrap());
+    let at_once = read(&recording::write_rrd(&dir.join("at-once.rrd"), &full, &meta()).unwrap());
+
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    assert_eq!(samples(&streamed.recording, scalars), samples(&at_once.recording, scalars));
+    assert_eq!(samples(&streamed.recording, translation), samples(&at_once.recording, translation));
+    assert_eq!(temporal_rows(&streamed.recording, scalars), temporal_rows(&at_once.recording, scalars));
+    // It was streamed: the samples up to the early block and the rest arrived as two chunks per series.
+    let truth_chunks = |r: &Readback| {
+        r.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1/truth").count()
+    };
+    assert_eq!((truth_chunks(&streamed), truth_chunks(&at_once)), (2, 1));
+    assert_eq!(strings(&streamed.recording, "/__properties/run", "outcome"), ["completed"]);
+    assert_eq!(streamed.blueprint_stores.len(), 1);
+    assert_eq!(
+        dir_entries(&dir),
+        BTreeSet::from(["at-once.rrd".to_owned(), "streamed.rrd".to_owned()]),
+        "no temporary file left"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_recording_started_but_never_finished_leaves_no_file() {
+    let dir = unique_dir("dropped");
+    let names = vec!["adaptive".to_owned()];
+    let mut writer = recording::RrdWriter::start(&dir.join("run.rrd"), &meta(), &names, SAMPLES).unwrap();
+    writer.progress(&prefix(&trace(), SAMPLES - 1)); // An early block is on its way...
+    drop(writer); // ...and the flight fails.
+    assert!(dir_entries(&dir).is_empty(), "{:?}", dir_entries(&dir));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn finishing_with_other_estimators_than_started_is_refused_and_leaves_no_file() {
+    let dir = unique_dir("changed");
+    let writer = recording::RrdWriter::start(&dir.join("run.rrd"), &meta(), &["adaptive".to_owned()], 0).unwrap();
+    let err = writer.finish(&trace(), "completed").unwrap_err();
+    assert!(matches!(err, RecordingError::EstimatorsChanged { .. }), "{err:?}");
+    assert!(err.to_string().contains("rls"), "{err}");
+    assert!(dir_entries(&dir).is_empty(), "{:?}", dir_entries(&dir));
     fs::remove_dir_all(&dir).unwrap();
 }

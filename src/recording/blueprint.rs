@@ -2,29 +2,26 @@
 //!
 //! Tabs: *Parameters* (3D world beside one plot per parameter a1…a7 with the truth and every estimate),
 //! *Errors* (estimate − truth per parameter), *Excitation* (λmin of each block of P, per estimator, and when each
-//! estimator was fed), *Sensors* (gyro against true rates, accelerometer against true specific force) and
-//! *Inputs* (commanded against applied U1…U4, motor speeds, true velocity).
+//! estimator was fed), *Sensors* (gyro against true rates, accelerometer against true specific force, all three
+//! axes in one plot each) and *Inputs* (commanded against applied U1…U4, motor speeds, true velocity).
 
 use rerun::blueprint::{Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, Tabs, TimePanel, TimeSeriesView};
 
 use super::SIM_TIMELINE;
-use super::paths::{self, AXES, NUM_PARAMS};
-use crate::trace::Trace;
+use super::paths::{self, NUM_PARAMS};
 
-/// The viewer layout for a recording of `trace` (one series per estimator of the trace).
+/// The viewer layout for a recording with these estimators (in trace order).
 ///
-/// It is sent with the data by [`super::record`]; it is public so a caller streaming to a live viewer can send it
-/// again (e.g. after the user reset the layout).
-pub fn blueprint(trace: &Trace) -> Blueprint {
-    let estimators: Vec<&str> = trace.estimators.iter().map(|e| e.name.as_str()).collect();
-
+/// It is sent with the data by [`super::record`] and [`super::RrdWriter`]; it is public so a caller streaming to a
+/// live viewer can send it again (e.g. after the user reset the layout).
+pub fn blueprint(estimators: &[&str]) -> Blueprint {
     let world = Spatial3DView::new("World")
         .with_origin(paths::world())
         .with_contents([paths::include_subtree(&paths::world())]);
-    let params = Grid::new((0..NUM_PARAMS).map(|i| param_view(i, &estimators))).with_grid_columns(2);
+    let params = Grid::new((0..NUM_PARAMS).map(|i| param_view(i, estimators))).with_grid_columns(2);
     let overview = Horizontal::new([world.into(), params.into()]).with_column_shares([1.0, 2.0]);
 
-    let errors = Grid::new((0..NUM_PARAMS).map(|i| error_view(i, &estimators))).with_grid_columns(2);
+    let errors = Grid::new((0..NUM_PARAMS).map(|i| error_view(i, estimators))).with_grid_columns(2);
 
     let mut excitation: Vec<ContainerLike> = estimators
         .iter()
@@ -42,29 +39,17 @@ pub fn blueprint(trace: &Trace) -> Blueprint {
     );
     let excitation = Grid::new(excitation).with_grid_columns(2);
 
-    let gyro = AXES
-        .iter()
-        .map(|&axis| pair_view(format!("Gyro {axis} [rad/s]"), &paths::gyro(axis), &paths::rates_truth(axis)));
-    let accel = AXES.iter().map(|&axis| {
-        pair_view(format!("Accel {axis} [m/s²]"), &paths::accel(axis), &paths::specific_force_truth(axis))
-    });
-    let sensors = Grid::new(gyro.chain(accel)).with_grid_columns(3);
+    let sensors = Grid::new([
+        series_view("Gyro against true body rate [rad/s]".to_owned(), &paths::gyro()),
+        series_view("Accelerometer against true specific force [m/s²]".to_owned(), &paths::accel()),
+    ])
+    .with_grid_columns(1);
 
     let units = ["[N]", "[N]", "[N]", "[N·m]"];
-    let mut inputs: Vec<ContainerLike> = (0..4)
-        .map(|k| pair_view(format!("U{} {}", k + 1, units[k]), &paths::input_commanded(k), &paths::input_applied(k)))
-        .collect();
-    inputs.push(
-        TimeSeriesView::new("Motor speeds [rad/s]")
-            .with_origin(paths::motors())
-            .with_contents([paths::include_subtree(&paths::motors())])
-            .into(),
-    );
-    inputs.push(
-        TimeSeriesView::new("True velocity [m/s]")
-            .with_contents(AXES.iter().map(|&axis| paths::include(&paths::velocity_truth(axis))))
-            .into(),
-    );
+    let mut inputs: Vec<ContainerLike> =
+        (0..4).map(|k| series_view(format!("U{} {}", k + 1, units[k]), &paths::input(k))).collect();
+    inputs.push(series_view("Motor speeds [rad/s]".to_owned(), &paths::motor_speeds()));
+    inputs.push(series_view("True velocity [m/s]".to_owned(), &paths::velocity_truth()));
     let inputs = Grid::new(inputs).with_grid_columns(3);
 
     let tabs = Tabs::new([
@@ -97,7 +82,7 @@ fn error_view(index: usize, estimators: &[&str]) -> ContainerLike {
         .into()
 }
 
-/// A measured (or commanded) series beside its truth (or applied) counterpart.
-fn pair_view(name: String, first: &rerun::EntityPath, second: &rerun::EntityPath) -> ContainerLike {
-    TimeSeriesView::new(name).with_contents([paths::include(first), paths::include(second)]).into()
+/// One plot of one entity (all its lines).
+fn series_view(name: String, entity: &rerun::EntityPath) -> ContainerLike {
+    TimeSeriesView::new(name).with_contents([paths::include(entity)]).into()
 }

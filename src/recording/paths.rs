@@ -81,9 +81,9 @@ pub(super) fn excitation(estimator: &str) -> EntityPath {
     path(["excitation", estimator])
 }
 
-/// `excitation/{estimator}/{block}/lambda_min`.
-pub(super) fn lambda_min(estimator: &str, block: &str) -> EntityPath {
-    path(["excitation", estimator, block, "lambda_min"])
+/// `excitation/{estimator}/lambda_min`: λmin of each block of P, one instance per block of [`LAMBDA_BLOCKS`].
+pub(super) fn lambda_min(estimator: &str) -> EntityPath {
+    path(["excitation", estimator, "lambda_min"])
 }
 
 /// `estimators/{estimator}/active`: 1 while the estimator is fed, 0 otherwise.
@@ -91,49 +91,29 @@ pub(super) fn estimator_active(estimator: &str) -> EntityPath {
     path(["estimators", estimator, "active"])
 }
 
-/// `sensors/gyro/{axis}`.
-pub(super) fn gyro(axis: &str) -> EntityPath {
-    path(["sensors", "gyro", axis])
+/// `sensors/gyro`: the gyro reading x, y, z and the true body rate x, y, z (six instances).
+pub(super) fn gyro() -> EntityPath {
+    path(["sensors", "gyro"])
 }
 
-/// `truth/rates/{axis}`.
-pub(super) fn rates_truth(axis: &str) -> EntityPath {
-    path(["truth", "rates", axis])
+/// `sensors/accel`: the accelerometer reading x, y, z and the true specific force x, y, z (six instances).
+pub(super) fn accel() -> EntityPath {
+    path(["sensors", "accel"])
 }
 
-/// `sensors/accel/{axis}`.
-pub(super) fn accel(axis: &str) -> EntityPath {
-    path(["sensors", "accel", axis])
+/// `truth/velocity`: true velocity, world frame, one instance per axis.
+pub(super) fn velocity_truth() -> EntityPath {
+    path(["truth", "velocity"])
 }
 
-/// `truth/specific_force/{axis}`.
-pub(super) fn specific_force_truth(axis: &str) -> EntityPath {
-    path(["truth", "specific_force", axis])
+/// `inputs/U{k + 1}`: the commanded (with excitation) and the applied input (two instances).
+pub(super) fn input(k: usize) -> EntityPath {
+    path(["inputs".to_owned(), format!("U{}", k + 1)])
 }
 
-/// `truth/velocity/{axis}`.
-pub(super) fn velocity_truth(axis: &str) -> EntityPath {
-    path(["truth", "velocity", axis])
-}
-
-/// `inputs/commanded/U{k + 1}`.
-pub(super) fn input_commanded(k: usize) -> EntityPath {
-    path(["inputs".to_owned(), "commanded".to_owned(), format!("U{}", k + 1)])
-}
-
-/// `inputs/applied/U{k + 1}`.
-pub(super) fn input_applied(k: usize) -> EntityPath {
-    path(["inputs".to_owned(), "applied".to_owned(), format!("U{}", k + 1)])
-}
-
-/// `motors/{k + 1}/speed`.
-pub(super) fn motor_speed(k: usize) -> EntityPath {
-    path(["motors".to_owned(), format!("{}", k + 1), "speed".to_owned()])
-}
-
-/// `motors`: parent of all motor speeds.
-pub(super) fn motors() -> EntityPath {
-    path(["motors"])
+/// `motors/speed`: rotor speeds, one instance per rotor.
+pub(super) fn motor_speeds() -> EntityPath {
+    path(["motors", "speed"])
 }
 
 /// A blueprint query expression including exactly `entity`.
@@ -154,9 +134,9 @@ mod tests {
     fn paths_render_as_documented() {
         assert_eq!(param_truth(0).to_string(), "/params/a1/truth");
         assert_eq!(param_error(6, "rls").to_string(), "/params/a7/rls/error");
-        assert_eq!(lambda_min("adaptive", LAMBDA_BLOCKS[3]).to_string(), "/excitation/adaptive/a6_a7/lambda_min");
-        assert_eq!(input_applied(3).to_string(), "/inputs/applied/U4");
-        assert_eq!(motor_speed(0).to_string(), "/motors/1/speed");
+        assert_eq!(lambda_min("adaptive").to_string(), "/excitation/adaptive/lambda_min");
+        assert_eq!(input(3).to_string(), "/inputs/U4");
+        assert_eq!(motor_speeds().to_string(), "/motors/speed");
         assert_eq!(include_subtree(&world()), "+ /world/**");
     }
 

@@ -1,8 +1,10 @@
-//! Sending a [`Trace`] to a stream: one `send_columns` call per series, static geometry and styles once.
+//! Sending a recording to a stream in two parts: the *layout* (properties, vehicle drawing, series styles), which
+//! is known before the flight, and the *samples* (one `send_columns` call per series, the flown paths) after it.
 //!
 //! Samples that are not finite (NaN before a sensor's first sample or before an estimator first runs) are dropped
 //! from their own series only, so every series holds exactly its finite samples on the `sim_time` timeline.
 
+use std::ops::Range;
 use std::sync::Arc;
 
 use rerun::datatypes::Rgba32;
@@ -30,25 +32,187 @@ const PALETTE: [Rgba32; 6] = [
 /// Colours of x, y, z.
 const AXIS_COLORS: [Rgba32; 3] =
     [Rgba32::from_rgb(220, 60, 60), Rgba32::from_rgb(60, 180, 75), Rgba32::from_rgb(40, 130, 230)];
+/// Colours of the true x, y, z beside measured ones: darker shades of [`AXIS_COLORS`].
+const TRUE_AXIS_COLORS: [Rgba32; 3] =
+    [Rgba32::from_rgb(120, 20, 20), Rgba32::from_rgb(20, 90, 35), Rgba32::from_rgb(15, 60, 120)];
 
 /// Arm length drawn when the metadata carries none [m].
 const FALLBACK_ARM_LENGTH_M: f64 = 0.25;
 
-/// Sends columns of one trace on the `sim_time` timeline.
+/// Where a scalar series takes its values in a [`Trace`] (indices are zero-based; estimators in trace order).
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    /// Gyro reading, axis.
+    Gyro(usize),
+    /// True body rate, axis.
+    RatesTruth(usize),
+    /// Accelerometer reading, axis.
+    Accel(usize),
+    /// True specific force, axis.
+    SpecificForce(usize),
+    /// True velocity (world frame), axis.
+    Velocity(usize),
+    /// Commanded input U{k+1}.
+    Commanded(usize),
+    /// Applied input U{k+1}.
+    Applied(usize),
+    /// Rotor speed, rotor.
+    Motor(usize),
+    /// True parameter.
+    Truth(usize),
+    /// Estimate of (estimator, parameter).
+    Estimate(usize, usize),
+    /// Estimate − truth of (estimator, parameter).
+    Error(usize, usize),
+    /// λmin of (estimator, block).
+    LambdaMin(usize, usize),
+    /// 1 while (estimator) is fed, else 0.
+    Active(usize),
+}
+
+/// One line of a plot: its legend name, colour and where its values come from.
+struct Line {
+    label: String,
+    color: Rgba32,
+    source: Source,
+}
+
+/// One scalar entity of a recording: one or more lines (instances) sampled together.
+struct Series {
+    entity: EntityPath,
+    lines: Vec<Line>,
+}
+
+impl Series {
+    /// An entity drawn as one line.
+    fn single(entity: EntityPath, label: impl Into<String>, color: Rgba32, source: Source) -> Self {
+        Self::new(entity, [(label.into(), color, source)])
+    }
+
+    /// An entity drawn as several lines (instances, in this order).
+    fn new(entity: EntityPath, lines: impl IntoIterator<Item = (String, Rgba32, Source)>) -> Self {
+        let lines = lines.into_iter().map(|(label, color, source)| Line { label, color, source }).collect();
+        Self { entity, lines }
+    }
+
+    /// The legend names and colours, logged once.
+    fn style(&self) -> SeriesLines {
+        SeriesLines::new()
+            .with_names(self.lines.iter().map(|l| l.label.as_str()))
+            .with_colors(self.lines.iter().map(|l| Color::from(l.color)))
+    }
+
+    /// The times and the row-major values (one per line) of the samples in `rows` at which every line is finite.
+    fn samples(&self, trace: &Trace, rows: Range<usize>) -> (Vec<f64>, Vec<f64>) {
+        let columns: Vec<Vec<f64>> = self.lines.iter().map(|line| line.source.values(trace, rows.clone())).collect();
+        let mut times_s = Vec::with_capacity(rows.len());
+        let mut values = Vec::with_capacity(rows.len() * columns.len());
+        for (row, &t) in trace.time_s[rows].iter().enumerate() {
+            if t.is_finite() && columns.iter().all(|c| c[row].is_finite()) {
+                times_s.push(t);
+                values.extend(columns.iter().map(|c| c[row]));
+            }
+        }
+        (times_s, values)
+    }
+}
+
+impl Source {
+    /// The values at the samples `rows` of `trace` (NaN where there is none yet).
+    fn values(self, trace: &Trace, rows: Range<usize>) -> Vec<f64> {
+        let est = |e: usize| &trace.estimators[e];
+        let r = rows.clone();
+        match self {
+            Source::Gyro(k) => column(&trace.gyro_body_rad_s[r], k),
+            Source::RatesTruth(k) => column(&trace.rates_true_body_rad_s[r], k),
+            Source::Accel(k) => column(&trace.accel_body_m_s2[r], k),
+            Source::SpecificForce(k) => column(&trace.specific_force_true_body_m_s2[r], k),
+            Source::Velocity(k) => column(&trace.velocity_world_m_s[r], k),
+            Source::Commanded(k) => column(&trace.inputs_commanded[r], k),
+            Source::Applied(k) => column(&trace.inputs_applied[r], k),
+            Source::Motor(k) => column(&trace.rotor_speeds_rad_s[r], k),
+            Source::Truth(i) => column(&trace.truth_params[r], i),
+            Source::Estimate(e, i) => column(&est(e).estimates[r], i),
+            Source::Error(e, i) => {
+                est(e).estimates[r].iter().zip(&trace.truth_params[rows]).map(|(x, t)| x[i] - t[i]).collect()
+            }
+            Source::LambdaMin(e, b) => column(&est(e).lambda_min_blocks[r], b),
+            Source::Active(e) => est(e).active[r].iter().map(|&fed| if fed { 1.0 } else { 0.0 }).collect(),
+        }
+    }
+}
+
+/// Every scalar entity of a recording with these estimators, in sending order.
+///
+/// Signals compared in one plot share one entity (one instance each), which keeps the number of chunks — what
+/// rerun's encoder and the file footer cost per — low: the three measured and three true axes of each sensor,
+/// commanded against applied per input, all rotor speeds, the velocity axes, the λmin blocks of one estimator.
+fn catalog(estimators: &[&str]) -> Vec<Series> {
+    let mut all = Vec::new();
+    let measured_and_true =
+        |measured: &str, truth: &str, source: fn(usize) -> Source, true_source: fn(usize) -> Source| {
+            let measured =
+                AXES.iter().enumerate().map(move |(k, axis)| (format!("{measured} {axis}"), AXIS_COLORS[k], source(k)));
+            let truths = AXES
+                .iter()
+                .enumerate()
+                .map(move |(k, axis)| (format!("{truth} {axis}"), TRUE_AXIS_COLORS[k], true_source(k)));
+            measured.chain(truths).collect::<Vec<_>>()
+        };
+    all.push(Series::new(paths::gyro(), measured_and_true("gyro", "true rate", Source::Gyro, Source::RatesTruth)));
+    all.push(Series::new(
+        paths::accel(),
+        measured_and_true("accel", "true specific force", Source::Accel, Source::SpecificForce),
+    ));
+    all.push(Series::new(
+        paths::velocity_truth(),
+        AXES.iter().enumerate().map(|(k, axis)| (format!("v{axis}"), AXIS_COLORS[k], Source::Velocity(k))),
+    ));
+    for k in 0..4 {
+        let u = k + 1;
+        all.push(Series::new(
+            paths::input(k),
+            [
+                (format!("U{u} commanded"), PALETTE[1], Source::Commanded(k)),
+                (format!("U{u} applied"), PALETTE[0], Source::Applied(k)),
+            ],
+        ));
+    }
+    all.push(Series::new(
+        paths::motor_speeds(),
+        (0..4).map(|k| (format!("motor {}", k + 1), PALETTE[k], Source::Motor(k))),
+    ));
+    for i in 0..NUM_PARAMS {
+        all.push(Series::single(paths::param_truth(i), "truth", TRUTH_COLOR, Source::Truth(i)));
+    }
+    for (e, &name) in estimators.iter().enumerate() {
+        let color = PALETTE[e % PALETTE.len()];
+        for i in 0..NUM_PARAMS {
+            all.push(Series::single(paths::param_estimate(i, name), name, color, Source::Estimate(e, i)));
+            let error = format!("{name} error");
+            all.push(Series::single(paths::param_error(i, name), error, color, Source::Error(e, i)));
+        }
+        all.push(Series::new(
+            paths::lambda_min(name),
+            LAMBDA_BLOCKS
+                .iter()
+                .enumerate()
+                .map(|(b, block)| (format!("λmin {block}"), PALETTE[b % PALETTE.len()], Source::LambdaMin(e, b))),
+        ));
+        all.push(Series::single(paths::estimator_active(name), name, color, Source::Active(e)));
+    }
+    all
+}
+
+/// Sends to one stream, mapping rerun's errors to [`RecordingError`]s that name the entity.
 pub(super) struct Sender<'a> {
     rec: &'a RecordingStream,
-    time_s: &'a [f64],
 }
 
 impl<'a> Sender<'a> {
-    /// A sender for samples taken at `time_s`.
-    pub(super) fn new(rec: &'a RecordingStream, time_s: &'a [f64]) -> Self {
-        Self { rec, time_s }
-    }
-
-    /// The samples whose time and value are finite, as (times, values).
-    fn finite<T>(&self, values: impl IntoIterator<Item = T>, keep: impl Fn(&T) -> bool) -> (Vec<f64>, Vec<T>) {
-        self.time_s.iter().zip(values).filter(|(t, v)| t.is_finite() && keep(v)).map(|(&t, v)| (t, v)).unzip()
+    /// A sender to `rec`.
+    pub(super) fn new(rec: &'a RecordingStream) -> Self {
+        Self { rec }
     }
 
     /// Sends `columns` (one row per entry of `times_s`) on the `sim_time` timeline; nothing when there is no row.
@@ -75,21 +239,9 @@ impl<'a> Sender<'a> {
             .map_err(|source| RecordingError::Send { entity: entity.to_string(), source })
     }
 
-    /// One scalar series: its finite samples, plus a static legend name and colour.
-    fn scalars(
-        &self,
-        entity: &EntityPath,
-        label: &str,
-        color: Rgba32,
-        values: impl IntoIterator<Item = f64>,
-    ) -> Result<(), RecordingError> {
-        let (times_s, values) = self.finite(values, |v| v.is_finite());
-        self.send_static(entity, &SeriesLines::new().with_names([label]).with_colors([Color::from(color)]))?;
-        self.send(entity, times_s, Scalars::new(values).columns_of_unit_batches())
-    }
-
-    /// Recording name and the properties `scenario` (name, yaml, seed) and `run` (outcome, samples).
-    pub(super) fn properties(&self, meta: &RecordingMeta, samples: usize) -> Result<(), RecordingError> {
+    /// Everything that does not depend on the flown samples: the recording name, the `scenario` property (name,
+    /// yaml, seed), the frame convention, the vehicle drawing, and the legend name and colour of every series.
+    pub(super) fn layout(&self, meta: &RecordingMeta, estimators: &[&str]) -> Result<(), RecordingError> {
         let properties = EntityPath::properties().to_string();
         let send_error = |source| RecordingError::Send { entity: properties.clone(), source };
         self.rec.send_recording_name(format!("{} (seed {})", meta.scenario_name, meta.seed)).map_err(send_error)?;
@@ -98,26 +250,56 @@ impl<'a> Sender<'a> {
             .with_component::<rerun::components::Text>("yaml", [meta.scenario_yaml.as_str()])
             .with_component_from_data("seed", Arc::new(UInt64Array::from(vec![meta.seed])));
         self.rec.send_property("scenario", &scenario).map_err(send_error)?;
-        let run = AnyValues::default()
-            .with_component::<rerun::components::Text>("outcome", [meta.outcome.as_str()])
-            .with_component_from_data("samples", Arc::new(UInt64Array::from(vec![samples as u64])))
-            .with_component::<rerun::components::Text>("quadest_version", [env!("CARGO_PKG_VERSION")]);
-        self.rec.send_property("run", &run).map_err(send_error)
-    }
 
-    /// `world/**`: frame convention, vehicle body (static) and pose, flown and reference paths.
-    pub(super) fn world(&self, trace: &Trace, meta: &RecordingMeta) -> Result<(), RecordingError> {
         self.send_static(&paths::world(), &ViewCoordinates::RIGHT_HAND_Z_UP())?;
         self.vehicle_body(meta)?;
+        let radius = path_radius_m(meta);
+        self.send_static(
+            &paths::reference_setpoint(),
+            &Points3D::update_fields().with_radii([3.0 * radius]).with_colors([Color::from(TRUTH_COLOR)]),
+        )?;
+        for series in catalog(estimators) {
+            self.send_static(&series.entity, &series.style())?;
+        }
+        Ok(())
+    }
 
-        let poses = trace.position_world_m.iter().zip(&trace.world_from_body_xyzw);
-        let (times_s, poses) = self.finite(poses, |(p, q)| all_finite(*p) && all_finite(*q));
+    /// The samples `rows` of the trace: the vehicle pose, the setpoint and every scalar series. Sending the rows
+    /// of one trace in consecutive ranges gives the same series as sending them at once (in more chunks).
+    /// `trace` must have passed [`super::check`] and `rows` must lie within it.
+    pub(super) fn rows(&self, trace: &Trace, rows: Range<usize>) -> Result<(), RecordingError> {
+        let time_s = &trace.time_s[rows.clone()];
+        let poses = trace.position_world_m[rows.clone()].iter().zip(&trace.world_from_body_xyzw[rows.clone()]);
+        let (times_s, poses) = finite(time_s, poses, |(p, q)| all_finite(*p) && all_finite(*q));
         let pose = Transform3D::update_fields()
             .with_many_translation(poses.iter().map(|(p, _)| to_f32(p)))
             .with_many_quaternion(poses.iter().map(|(_, q)| rerun::Quaternion::from_xyzw(to_f32(q))));
         self.send(&paths::vehicle(), times_s, pose.columns_of_unit_batches())?;
 
-        let radius = (0.01 * arm_length_m(meta)) as f32;
+        let setpoints = &trace.reference_position_world_m[rows.clone()];
+        let (times_s, setpoints) = finite(time_s, setpoints, |p| all_finite(*p));
+        let points = Points3D::new(setpoints.into_iter().map(to_f32));
+        self.send(&paths::reference_setpoint(), times_s, points.columns_of_unit_batches())?;
+
+        let names: Vec<&str> = trace.estimators.iter().map(|e| e.name.as_str()).collect();
+        for series in catalog(&names) {
+            let (times_s, values) = series.samples(trace, rows.clone());
+            let lengths = std::iter::repeat_n(series.lines.len(), times_s.len());
+            self.send(&series.entity, times_s, Scalars::new(values).columns(lengths))?;
+        }
+        Ok(())
+    }
+
+    /// What only the whole flight gives: the `run` property (outcome, samples) and the flown and reference paths.
+    pub(super) fn closing(&self, trace: &Trace, meta: &RecordingMeta) -> Result<(), RecordingError> {
+        let properties = EntityPath::properties().to_string();
+        let run = AnyValues::default()
+            .with_component::<rerun::components::Text>("outcome", [meta.outcome.as_str()])
+            .with_component_from_data("samples", Arc::new(UInt64Array::from(vec![trace.len() as u64])))
+            .with_component::<rerun::components::Text>("quadest_version", [env!("CARGO_PKG_VERSION")]);
+        self.rec.send_property("run", &run).map_err(|source| RecordingError::Send { entity: properties, source })?;
+
+        let radius = path_radius_m(meta);
         self.send_static(
             &paths::trajectory(),
             &LineStrips3D::new(finite_runs(&trace.position_world_m))
@@ -129,16 +311,7 @@ impl<'a> Sender<'a> {
             &LineStrips3D::new(finite_runs(&trace.reference_position_world_m))
                 .with_radii([radius])
                 .with_colors([Color::from(TRUTH_COLOR)]),
-        )?;
-
-        let setpoint = paths::reference_setpoint();
-        let (times_s, setpoints) = self.finite(&trace.reference_position_world_m, |p| all_finite(*p));
-        self.send_static(
-            &setpoint,
-            &Points3D::update_fields().with_radii([3.0 * radius]).with_colors([Color::from(TRUTH_COLOR)]),
-        )?;
-        let points = Points3D::new(setpoints.into_iter().map(to_f32));
-        self.send(&setpoint, times_s, points.columns_of_unit_batches())
+        )
     }
 
     /// Static body drawing in the body frame (FLU): axes, centre box, arms, rotor discs labelled 1…4.
@@ -174,85 +347,21 @@ impl<'a> Sender<'a> {
             .with_fill_mode(FillMode::Solid),
         )
     }
+}
 
-    /// Sensors beside truth, inputs, motors and true velocity.
-    pub(super) fn signals(&self, trace: &Trace) -> Result<(), RecordingError> {
-        for (k, &axis) in AXES.iter().enumerate() {
-            self.scalars(&paths::gyro(axis), &format!("gyro {axis}"), PALETTE[0], column(&trace.gyro_body_rad_s, k))?;
-            self.scalars(
-                &paths::rates_truth(axis),
-                &format!("true rate {axis}"),
-                TRUTH_COLOR,
-                column(&trace.rates_true_body_rad_s, k),
-            )?;
-            self.scalars(&paths::accel(axis), &format!("accel {axis}"), PALETTE[0], column(&trace.accel_body_m_s2, k))?;
-            self.scalars(
-                &paths::specific_force_truth(axis),
-                &format!("true specific force {axis}"),
-                TRUTH_COLOR,
-                column(&trace.specific_force_true_body_m_s2, k),
-            )?;
-            self.scalars(
-                &paths::velocity_truth(axis),
-                &format!("v{axis}"),
-                AXIS_COLORS[k],
-                column(&trace.velocity_world_m_s, k),
-            )?;
-        }
-        for (k, &motor_color) in PALETTE[..4].iter().enumerate() {
-            self.scalars(
-                &paths::input_commanded(k),
-                &format!("U{} commanded", k + 1),
-                PALETTE[1],
-                column(&trace.inputs_commanded, k),
-            )?;
-            self.scalars(
-                &paths::input_applied(k),
-                &format!("U{} applied", k + 1),
-                PALETTE[0],
-                column(&trace.inputs_applied, k),
-            )?;
-            self.scalars(
-                &paths::motor_speed(k),
-                &format!("motor {}", k + 1),
-                motor_color,
-                column(&trace.rotor_speeds_rad_s, k),
-            )?;
-        }
-        Ok(())
-    }
+/// The samples whose time and value are finite, as (times, values).
+fn finite<T>(time_s: &[f64], values: impl IntoIterator<Item = T>, keep: impl Fn(&T) -> bool) -> (Vec<f64>, Vec<T>) {
+    time_s.iter().zip(values).filter(|(t, v)| t.is_finite() && keep(v)).map(|(&t, v)| (t, v)).unzip()
+}
 
-    /// True parameters, estimates, their errors, λmin per block and whether each estimator was fed.
-    pub(super) fn estimators(&self, trace: &Trace) -> Result<(), RecordingError> {
-        for i in 0..NUM_PARAMS {
-            self.scalars(&paths::param_truth(i), "truth", TRUTH_COLOR, column(&trace.truth_params, i))?;
-        }
-        for (e, estimator) in trace.estimators.iter().enumerate() {
-            let name = estimator.name.as_str();
-            let color = PALETTE[e % PALETTE.len()];
-            for i in 0..NUM_PARAMS {
-                self.scalars(&paths::param_estimate(i, name), name, color, column(&estimator.estimates, i))?;
-                let errors = estimator.estimates.iter().zip(&trace.truth_params).map(|(est, truth)| est[i] - truth[i]);
-                self.scalars(&paths::param_error(i, name), &format!("{name} error"), color, errors)?;
-            }
-            for (b, &block) in LAMBDA_BLOCKS.iter().enumerate() {
-                self.scalars(
-                    &paths::lambda_min(name, block),
-                    &format!("λmin {block}"),
-                    PALETTE[b % PALETTE.len()],
-                    column(&estimator.lambda_min_blocks, b),
-                )?;
-            }
-            let active = estimator.active.iter().map(|&fed| if fed { 1.0 } else { 0.0 });
-            self.scalars(&paths::estimator_active(name), name, color, active)?;
-        }
-        Ok(())
-    }
+/// Radius of the drawn paths [m]: 1 % of the arm length.
+fn path_radius_m(meta: &RecordingMeta) -> f32 {
+    (0.01 * arm_length_m(meta)) as f32
 }
 
 /// Component `k` of every row.
-fn column<const N: usize>(rows: &[[f64; N]], k: usize) -> impl Iterator<Item = f64> + '_ {
-    rows.iter().map(move |row| row[k])
+fn column<const N: usize>(rows: &[[f64; N]], k: usize) -> Vec<f64> {
+    rows.iter().map(|row| row[k]).collect()
 }
 
 /// True when every component is finite.
