@@ -129,7 +129,7 @@ pub enum RecordingError {
     },
     /// The trace given to [`RrdWriter::finish`] is not the one whose samples were sent while flying.
     #[error("cannot record {path}: {reason}")]
-    Shrunk {
+    TraceMismatch {
         /// Final file path.
         path: PathBuf,
         /// What does not match.
@@ -137,7 +137,7 @@ pub enum RecordingError {
     },
     /// A thread sending part of the recording (the layout, or the samples sent while flying) panicked.
     #[error("cannot record {path}: a thread sending the recording panicked")]
-    LayoutThread {
+    SenderThread {
         /// Final file path.
         path: PathBuf,
     },
@@ -399,7 +399,10 @@ impl RrdWriter {
         };
         match std::thread::Builder::new().name("quadest-rrd-early".to_owned()).spawn(send) {
             Ok(handle) => self.early = Some(handle),
-            Err(_) => return, // No thread to spare: everything goes at the end.
+            Err(_) => {
+                self.early_rows = 0; // No thread to spare: everything goes at the end, and no further copies.
+                return;
+            }
         }
         self.sent_rows = rows;
     }
@@ -434,17 +437,17 @@ impl RrdWriter {
         self.check_trace(trace)?;
         if trace.len() < self.sent_rows {
             let reason = format!("{} samples were sent while flying but the trace has {}", self.sent_rows, trace.len());
-            return Err(RecordingError::Shrunk { path, reason });
+            return Err(RecordingError::TraceMismatch { path, reason });
         }
         let meta = RecordingMeta { outcome: outcome.to_owned(), ..self.meta.clone() };
         let sender = send::Sender::new(&self.rec);
         sender.rows(trace, self.sent_rows..trace.len()).map_err(wrap)?;
         sender.closing(trace, &meta).map_err(wrap)?;
         if let Some(layout) = self.layout.take() {
-            layout.join().map_err(|_panic| RecordingError::LayoutThread { path: path.clone() })?.map_err(wrap)?;
+            layout.join().map_err(|_panic| RecordingError::SenderThread { path: path.clone() })?.map_err(wrap)?;
         }
         if let Some(early) = self.early.take() {
-            early.join().map_err(|_panic| RecordingError::LayoutThread { path: path.clone() })??;
+            early.join().map_err(|_panic| RecordingError::SenderThread { path: path.clone() })??;
         }
         self.rec.flush_blocking().map_err(|source| RecordingError::Flush { path: path.clone(), source })?;
         let write_error = |source| RecordingError::Write { path: path.clone(), temp: self.temp.clone(), source };
