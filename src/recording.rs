@@ -481,10 +481,11 @@ pub fn run_recorded(
     crate::runner::run_observed(scenario, options, &mut |trace| writer.progress(trace))
 }
 
-/// Samples a recording of `scenario` holds when it flies its whole duration.
+/// Samples a recording of `scenario` holds when it flies its whole duration (one per recording period, the
+/// first at t = 0).
 pub fn expected_samples(scenario: &crate::scenario::Scenario) -> usize {
     let samples = scenario.duration_s * scenario.recording.rate_hz;
-    if samples.is_finite() && samples > 0.0 { samples as usize + 1 } else { 0 }
+    if samples.is_finite() && samples > 0.0 { samples.round() as usize } else { 0 }
 }
 
 impl Drop for RrdWriter {

@@ -132,8 +132,6 @@ pub struct RunResult {
     pub estimators: Vec<EstimatorRun>,
     /// Recorded signals.
     pub trace: Trace,
-    /// Rotor positions of the vehicle (body frame) [m].
-    pub rotor_positions_body_m: [[f64; 3]; 4],
     /// Samples fed to the estimators, when [`RunOptions::capture_log`] was set.
     pub log: Vec<LogRow>,
 }
@@ -544,13 +542,11 @@ impl<'s> Flight<'s> {
         stats.duration_s = self.steps_done as f64 * self.dt;
         stats.rms_tracking_error_m =
             if self.steps_done > 0 { (self.sq_error_sum / self.steps_done as f64).sqrt() } else { 0.0 };
-        let rotor_positions_body_m = self.rig.rotors().mixer().rotor_positions_body_m().map(|p| p.into());
         RunResult {
             outcome: self.outcome.unwrap_or(Outcome::Completed),
             stats,
             estimators: self.estimators.into_iter().map(|e| e.run).collect(),
             trace: self.trace,
-            rotor_positions_body_m,
             log: self.log,
         }
     }

@@ -412,3 +412,28 @@ fn finishing_with_other_estimators_than_started_is_refused_and_leaves_no_file() 
     assert!(dir_entries(&dir).is_empty(), "{:?}", dir_entries(&dir));
     fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_scenario_recorded_while_flying_reads_back_whole() {
+    use quadest::runner::{self, RunOptions};
+    let scenario = quadest::scenario::Scenario::builtin_default().unwrap();
+    let meta = runner::recording_meta(&scenario, quadest::scenario::DEFAULT_SCENARIO_YAML);
+    let dir = unique_dir("flown");
+    let path = dir.join("flown.rrd");
+    let expected = recording::expected_samples(&scenario);
+    let mut writer = recording::RrdWriter::start(&path, &meta, &runner::estimator_names(&scenario), expected).unwrap();
+    let options = RunOptions { run_seed: scenario.seed, ..RunOptions::default() };
+    let result = recording::run_recorded(&scenario, options, &mut writer).unwrap();
+    assert_eq!(result.trace.len(), expected, "a completed flight gives the expected samples");
+    writer.finish(&result.trace, &result.outcome.to_string()).unwrap();
+
+    let back = read(&path);
+    let rows = temporal_rows(&back.recording, rerun::Scalars::descriptor_scalars().component);
+    assert_eq!(rows.get("/params/a1/truth"), Some(&expected));
+    let streamed = back.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1/truth");
+    assert_eq!(streamed.count(), 2, "80 % sent while flying, the rest at the end");
+    // The drawing comes from the scenario's rotor layout, known before the flight.
+    assert!(back.recording.iter().any(|c| c.is_static() && c.entity_path().to_string() == "/world/vehicle/arms"));
+    assert_eq!(strings(&back.recording, "/__properties/scenario", "name"), [scenario.name.as_str()]);
+    fs::remove_dir_all(&dir).unwrap();
+}
