@@ -430,7 +430,8 @@ fn a_scenario_recorded_while_flying_reads_back_whole() {
     let back = read(&path);
     let rows = temporal_rows(&back.recording, rerun::Scalars::descriptor_scalars().component);
     assert_eq!(rows.get("/params/a1/truth"), Some(&expected));
-    let streamed = back.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1/truth");
+    let streamed =
+        back.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1/truth");
     assert_eq!(streamed.count(), 2, "80 % sent while flying, the rest at the end");
     // The drawing comes from the scenario's rotor layout, known before the flight.
     assert!(back.recording.iter().any(|c| c.is_static() && c.entity_path().to_string() == "/world/vehicle/arms"));
