@@ -1,5 +1,7 @@
-//! Sending a recording to a stream in two parts: the *layout* (properties, vehicle drawing, series styles), which
-//! is known before the flight, and the *samples* (one `send_columns` call per series, the flown paths) after it.
+//! Sending a recording to a stream in three parts: the *layout* (properties, vehicle drawing, series styles), known
+//! before the flight; the *rows* of the samples, one `send_columns` call per entity for a range of samples (sent in
+//! consecutive ranges while flying and after); and the *closing* part (the `run` property, the flown and reference
+//! paths), which needs the whole flight.
 //!
 //! Samples that are not finite (NaN before a sensor's first sample or before an estimator first runs) are dropped
 //! from their own series only, so every series holds exactly its finite samples on the `sim_time` timeline.
