@@ -37,10 +37,8 @@ const RECORDING_PAIRS_PER_ROUND: usize = 3;
 
 /// As `quadest run` does: start the file, fly streaming the trace to it, finish it.
 fn fly_and_record(scenario: &Scenario, options: RunOptions, path: &std::path::Path) -> Result<(), String> {
-    let meta = crate::runner::recording_meta(scenario, BENCH_SCENARIO);
-    let names = crate::runner::estimator_names(scenario);
-    let expected = crate::recording::expected_samples(scenario);
-    let mut writer = crate::recording::RrdWriter::start(path, &meta, &names, expected).map_err(|e| e.to_string())?;
+    let mut writer =
+        crate::recording::RrdWriter::for_scenario(path, scenario, BENCH_SCENARIO).map_err(|e| e.to_string())?;
     let result = crate::recording::run_recorded(scenario, options, &mut writer).map_err(|e| e.to_string())?;
     writer.finish(&result.trace, &result.outcome.to_string()).map(drop).map_err(|e| e.to_string())
 }

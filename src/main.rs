@@ -293,10 +293,7 @@ fn cmd_run(path: Option<&Path>, out: Option<PathBuf>, no_record: bool, log_csv: 
         None
     } else {
         let target = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", scenario.name)));
-        let meta = runner::recording_meta(&scenario, &text);
-        let names = runner::estimator_names(&scenario);
-        let expected = quadest::recording::expected_samples(&scenario);
-        let writer = quadest::recording::RrdWriter::start(&target, &meta, &names, expected)
+        let writer = quadest::recording::RrdWriter::for_scenario(&target, &scenario, &text)
             .with_context(|| format!("writing recording {}", target.display()))?;
         Some(writer)
     };

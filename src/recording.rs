@@ -372,6 +372,16 @@ impl RrdWriter {
         Ok(writer)
     }
 
+    /// [`Self::start`] for a run of `scenario` (whose file text is `yaml`): its metadata, its estimators and the
+    /// samples of its whole duration.
+    ///
+    /// # Errors
+    /// As [`Self::start`].
+    pub fn for_scenario(path: &Path, scenario: &crate::scenario::Scenario, yaml: &str) -> Result<Self, RecordingError> {
+        let meta = crate::runner::recording_meta(scenario, yaml);
+        Self::start(path, &meta, &crate::runner::estimator_names(scenario), expected_samples(scenario))
+    }
+
     /// Final path of the file.
     pub fn path(&self) -> &Path {
         &self.path

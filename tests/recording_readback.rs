@@ -415,13 +415,13 @@ fn finishing_with_other_estimators_than_started_is_refused_and_leaves_no_file() 
 
 #[test]
 fn a_scenario_recorded_while_flying_reads_back_whole() {
-    use quadest::runner::{self, RunOptions};
+    use quadest::runner::RunOptions;
     let scenario = quadest::scenario::Scenario::builtin_default().unwrap();
-    let meta = runner::recording_meta(&scenario, quadest::scenario::DEFAULT_SCENARIO_YAML);
     let dir = unique_dir("flown");
     let path = dir.join("flown.rrd");
     let expected = recording::expected_samples(&scenario);
-    let mut writer = recording::RrdWriter::start(&path, &meta, &runner::estimator_names(&scenario), expected).unwrap();
+    let yaml = quadest::scenario::DEFAULT_SCENARIO_YAML;
+    let mut writer = recording::RrdWriter::for_scenario(&path, &scenario, yaml).unwrap();
     let options = RunOptions { run_seed: scenario.seed, ..RunOptions::default() };
     let result = recording::run_recorded(&scenario, options, &mut writer).unwrap();
     assert_eq!(result.trace.len(), expected, "a completed flight gives the expected samples");
