@@ -1,4 +1,9 @@
-//! The estimator: filter + regressor + one law + excitation monitor, fed one [`Sample`] at a time.
+//! The estimator: filter + regressor + model terms + one law + excitation monitor, fed one [`Sample`] at a time.
+//!
+//! [`Estimator`] is generic over its law: `Estimator<Law>` (the default) runs any of the crate's seven laws from
+//! an [`EstimatorConfig`]; [`Estimator::with_law`] runs any other [`EstimationLaw`] on the same pipeline (the
+//! example `examples/flight_controller_loop.rs` shows both). Only the estimate and the excitation report are
+//! computed per sample; W, the covariance and the model-term coefficients are computed when asked for.
 //!
 //! ```
 //! use quadest_estimator::{Estimator, EstimatorConfig, Inputs, Sample};
@@ -25,6 +30,7 @@ use crate::filter::FilterConfig;
 use crate::information::Information;
 use crate::law::{EstimationLaw, Law, LawConfig, LawSetup};
 use crate::regressor::{Regression, RegressorBuilder, RegressorConfig, Sample};
+use crate::terms::{ModelTerms, ModelTermsConfig, TermEstimate};
 use crate::{PARAMETER_COUNT, ParameterBounds, Parameters};
 use nalgebra::SMatrix;
 
@@ -45,8 +51,10 @@ pub struct EstimatorConfig {
     pub initial_estimate: [f64; PARAMETER_COUNT],
     /// Per-parameter bounds the estimate is projected onto. Default unbounded.
     pub bounds: [ParameterBounds; PARAMETER_COUNT],
-    /// The excitation monitor. Default: ℓ = 1/s, thresholds 1e-3.
+    /// The excitation monitor. Default: the relative-standard-error criterion ([`ExcitationConfig::default`]).
     pub excitation: ExcitationConfig,
+    /// Model terms outside the paper's model (trim, damping, drag, band-limited regression). Default none.
+    pub terms: ModelTermsConfig,
 }
 
 impl Default for EstimatorConfig {
@@ -59,6 +67,7 @@ impl Default for EstimatorConfig {
             initial_estimate: [0.0; PARAMETER_COUNT],
             bounds: [ParameterBounds::default(); PARAMETER_COUNT],
             excitation: ExcitationConfig::default(),
+            terms: ModelTermsConfig::default(),
         }
     }
 }
@@ -74,42 +83,46 @@ pub struct Diagnostics {
     pub updates: u64,
     /// The estimate Ẑ = (a1 … a7).
     pub estimate: Parameters,
-    /// W = P Ẑ − Q (eq. 9) with the monitor's P and Q (forgetting `excitation.forgetting_per_s`), for every law;
-    /// it is −P Z̃ on exact data.
-    pub w: Parameters,
-    /// λmin per block and of the whole P, and when each first exceeded its threshold.
+    /// The excitation verdict per block and the figure behind it.
     pub excitation: ExcitationReport,
-    /// The law's parameter covariance, for the laws that keep one (`rls`).
-    pub covariance: Option<SMatrix<f64, PARAMETER_COUNT, PARAMETER_COUNT>>,
 }
 
-/// Filter + regressor + law + excitation monitor; see the [module documentation](self).
+/// Filter + regressor + model terms + law + excitation monitor; see the [module documentation](self).
 #[derive(Clone, Debug)]
-pub struct Estimator {
+pub struct Estimator<L: EstimationLaw = Law> {
     regressor: RegressorBuilder,
-    law: Law,
+    terms: Option<ModelTerms>,
+    law: L,
     monitor: ExcitationMonitor,
     last_regression: Option<Regression>,
     diagnostics: Diagnostics,
 }
 
-impl Estimator {
-    /// Validates `config` and builds the estimator. Errors name the offending field.
+impl Estimator<Law> {
+    /// Validates `config` and builds the estimator with the law of `config.law`. Errors name the offending field.
     pub fn new(config: &EstimatorConfig) -> Result<Self, ConfigError> {
-        let regressor = RegressorBuilder::new(&config.regressor, &config.filter, config.sample_period_s)?;
         let setup = LawSetup::new(&config.initial_estimate, &config.bounds)?;
         let law = Law::new(&config.law, &setup)?;
+        Estimator::with_law(config, law)
+    }
+}
+
+impl<L: EstimationLaw> Estimator<L> {
+    /// Builds the estimator around a law of the caller's (`config.law`, `config.initial_estimate` and
+    /// `config.bounds` are not used: the law brings its own). Errors name the offending field.
+    pub fn with_law(config: &EstimatorConfig, law: L) -> Result<Self, ConfigError> {
+        let regressor = RegressorBuilder::new(&config.regressor, &config.filter, config.sample_period_s)?
+            .with_terms(&config.terms)?;
+        let terms = if config.terms.is_off() { None } else { Some(ModelTerms::new(&config.terms)?) };
         let monitor = ExcitationMonitor::new(&config.excitation)?;
         let diagnostics = Diagnostics {
             time_s: f64::NEG_INFINITY,
             updated: false,
             updates: 0,
             estimate: law.estimate(),
-            w: Parameters::zeros(),
             excitation: *monitor.report(),
-            covariance: law.covariance(),
         };
-        Ok(Estimator { regressor, law, monitor, last_regression: None, diagnostics })
+        Ok(Estimator { regressor, terms, law, monitor, last_regression: None, diagnostics })
     }
 
     /// Feeds one sample. On error the estimator is unchanged and the sample is dropped.
@@ -118,24 +131,46 @@ impl Estimator {
         let d = &mut self.diagnostics;
         d.time_s = sample.time_s;
         d.updated = false;
-        if let Some((regression, dt)) = pushed {
+        if let Some((built, dt)) = pushed {
+            let regression = match &mut self.terms {
+                Some(terms) => terms.apply(&built, dt),
+                None => built,
+            };
             self.law.update(&regression, dt);
             let report = self.monitor.update(&regression, dt, sample.time_s);
             d.updated = true;
             d.updates += 1;
             d.excitation = *report;
             d.estimate = self.law.estimate();
-            d.w = self.monitor.information().w(&d.estimate);
-            d.covariance = self.law.covariance();
             self.last_regression = Some(regression);
         }
         Ok(&self.diagnostics)
     }
 
-    /// Restarts the filters: the next sample primes them afresh, as the first did. The law and the monitor keep
-    /// their state. Use after a gap in the data (e.g. while the vehicle was on the ground).
+    /// Restarts the filters: the next sample primes them afresh, as the first did. The law, the monitor and the
+    /// model terms' statistics keep their state. Use after a gap in the data (e.g. while the vehicle was on the
+    /// ground).
     pub fn restart_filters(&mut self) {
         self.regressor.restart();
+        if let Some(terms) = &mut self.terms {
+            terms.restart();
+        }
+    }
+
+    /// W = P Ẑ − Q (eq. 9) with the monitor's P and Q (forgetting `excitation.forgetting_per_s`), for every law;
+    /// it is −P Z̃ on exact data. Computed on request.
+    pub fn w(&self) -> Parameters {
+        self.monitor.information().w(&self.law.estimate())
+    }
+
+    /// The law's parameter covariance, for the laws that keep one (`rls`). Computed on request.
+    pub fn covariance(&self) -> Option<SMatrix<f64, PARAMETER_COUNT, PARAMETER_COUNT>> {
+        self.law.covariance()
+    }
+
+    /// The model-term coefficients implied by the current estimate (all `None` without model terms).
+    pub fn term_estimate(&self) -> TermEstimate {
+        self.terms.as_ref().map(|t| t.estimate(&self.law.estimate())).unwrap_or_default()
     }
 
     /// The latest diagnostics.
@@ -149,7 +184,7 @@ impl Estimator {
     }
 
     /// The law.
-    pub fn law(&self) -> &Law {
+    pub fn law(&self) -> &L {
         &self.law
     }
 
@@ -163,7 +198,7 @@ impl Estimator {
         self.monitor.information()
     }
 
-    /// The regression of the latest sample that updated the law.
+    /// The regression the law saw at the latest sample that updated it (after the model terms).
     pub fn last_regression(&self) -> Option<&Regression> {
         self.last_regression.as_ref()
     }

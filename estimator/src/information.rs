@@ -40,7 +40,7 @@ impl<const N: usize> Default for BlockInformation<N> {
 
 impl<const N: usize> BlockInformation<N> {
     /// P ← decay·P + weight·YᵀY, Q ← decay·Q + weight·YᵀX.
-    pub(crate) fn accumulate(&mut self, s: &BlockStats<N>, decay: f64, weight: f64) {
+    pub fn accumulate(&mut self, s: &BlockStats<N>, decay: f64, weight: f64) {
         self.p = self.p * decay + s.yty * weight;
         self.q = self.q * decay + s.ytx * weight;
     }
@@ -60,7 +60,7 @@ impl<const N: usize> BlockInformation<N> {
 /// finite and > 0. 1 − ρ² for a 2×2 block (ρ the correlation of its two
 /// columns), 1 for a 1×1 block > 0. It does not change when a column is multiplied by a constant (another vehicle,
 /// other units), unlike λmin/λmax.
-pub(crate) fn conditioning<const N: usize>(m: &SMatrix<f64, N, N>) -> f64
+pub fn conditioning<const N: usize>(m: &SMatrix<f64, N, N>) -> f64
 where
     SMatrix<f64, N, N>: SmallSym<N>,
 {
@@ -81,17 +81,17 @@ pub struct Information {
 }
 
 /// First parameter index of rotational block `j` (0 roll, 1 pitch, 2 yaw).
-pub(crate) const fn rotational_offset(j: usize) -> usize {
+pub const fn rotational_offset(j: usize) -> usize {
     1 + 2 * j
 }
 
 /// Block `j` of `z`.
-pub(crate) fn rotational_part(z: &Parameters, j: usize) -> SVector<f64, 2> {
+pub fn rotational_part(z: &Parameters, j: usize) -> SVector<f64, 2> {
     z.fixed_rows::<2>(rotational_offset(j)).into_owned()
 }
 
 /// The parameter vector from its blocks.
-pub(crate) fn assemble(thrust: &SVector<f64, 1>, rotational: [&SVector<f64, 2>; 3]) -> Parameters {
+pub fn assemble(thrust: &SVector<f64, 1>, rotational: [&SVector<f64, 2>; 3]) -> Parameters {
     let mut z = Parameters::zeros();
     z[0] = thrust[0];
     for (j, r) in rotational.iter().enumerate() {
@@ -101,8 +101,9 @@ pub(crate) fn assemble(thrust: &SVector<f64, 1>, rotational: [&SVector<f64, 2>; 
 }
 
 impl Information {
-    /// Adds one regression with the given forgetting (`decay`, `weight` from [`Forgetting::coefficients`]).
-    pub(crate) fn accumulate(&mut self, r: &Regression, decay: f64, weight: f64) {
+    /// Adds one regression with the given forgetting (`decay`, `weight` from [`Forgetting::coefficients`]):
+    /// P ← decay·P + weight·YᵀY and Q ← decay·Q + weight·YᵀX, block by block.
+    pub fn accumulate(&mut self, r: &Regression, decay: f64, weight: f64) {
         self.thrust.accumulate(&r.thrust_stats(), decay, weight);
         for (j, block) in self.rotational.iter_mut().enumerate() {
             block.accumulate(&r.rotational_stats(j), decay, weight);

@@ -27,7 +27,9 @@
 //! 3. [`law`]: one of seven estimation laws behind the [`EstimationLaw`] trait: the paper's `adaptive` law
 //!    (eq. 7, 9, 12), `finite_time`, `rls`, `gradient`, `drem`, `batch_ls` and `iv` (instrumental variables).
 //! 4. [`excitation`]: the online persistent-excitation check (the paper's contribution (3)), per block.
-//! 5. [`estimator`]: [`Estimator`] ties them together and reports [`Diagnostics`] every sample.
+//! 5. [`terms`] (optional): model terms real flights need — a trim and a damping column per rotational axis, a
+//!    translational drag column, band-limited regression — projected out exactly before the law.
+//! 6. [`estimator`]: [`Estimator`] ties them together and reports [`Diagnostics`] every sample.
 //!
 //! [`input_model`] turns what a flight controller has (per-rotor commands, ESC rotor-speed telemetry) into the
 //! inputs U1…U4 through the estimator's own nominal rotor model.
@@ -57,8 +59,9 @@ pub mod filter;
 pub mod information;
 pub mod input_model;
 pub mod law;
-mod linalg;
+pub mod linalg;
 pub mod regressor;
+pub mod terms;
 
 pub use bounds::{Bounds, ParameterBounds};
 pub use error::{ConfigError, SampleError, StructureError};
@@ -72,9 +75,10 @@ pub use law::{
     LawConfig, LawKind, LawSetup, MIN_CONDITIONING, RlsConfig, TimeStep,
 };
 pub use regressor::{
-    Inputs, Regression, RegressorAlignment, RegressorConfig, RegressorForm, Sample, TranslationalRows,
+    BlockStats, Inputs, Regression, RegressorAlignment, RegressorConfig, RegressorForm, Sample, TranslationalRows,
     TranslationalSource,
 };
+pub use terms::{BandConfig, Damping, ModelTerms, ModelTermsConfig, TermColumns, TermEstimate, Trim};
 
 use nalgebra::SVector;
 

@@ -1,9 +1,10 @@
-//! Closed-form linear algebra of the 1×1 and 2×2 blocks (no allocation, no iteration).
+//! Closed-form linear algebra of the 1×1 and 2×2 blocks (no allocation, no iteration): a building block for laws
+//! of one's own ([`crate::EstimationLaw`]).
 
 use nalgebra::{SMatrix, SVector};
 
 /// Operations on the small symmetric blocks of P. Implemented for 1×1 and 2×2 `f64` matrices.
-pub(crate) trait SmallSym<const N: usize>: Sized + Copy {
+pub trait SmallSym<const N: usize>: Sized + Copy {
     /// Smallest eigenvalue of the symmetric matrix.
     fn lambda_min(&self) -> f64;
     /// Largest eigenvalue of the symmetric matrix.

@@ -34,6 +34,7 @@ use crate::filter::{
     DiscreteFilter, FilterCoefficients, FilterConfig, FilterInitialisation, FilteredDerivative, LowPass,
 };
 use crate::law::TimeStep;
+use crate::terms::{Damping, ModelTermsConfig, TermColumns, Trim};
 use crate::{PARAMETER_COUNT, Parameters};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
 
@@ -149,12 +150,18 @@ pub struct Regression {
     pub rotational_regressor: [Vector2<f64>; 3],
     /// Rotational rows 3–5: targets \[rad/s²\].
     pub rotational_target: Vector3<f64>,
+    /// The nuisance columns of the extended model ([`crate::terms`]), zero unless configured; not part of
+    /// [`Regression::to_dense`]. The laws see regressions with these projected out.
+    pub terms: TermColumns,
 }
 
-/// Sufficient statistics of one block for one regression: YᵀY and YᵀX restricted to the block.
+/// Sufficient statistics of one block for one regression: YᵀY and YᵀX restricted to the block (a building block
+/// of laws: [`Regression::thrust_stats`], [`Regression::rotational_stats`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct BlockStats<const N: usize> {
+pub struct BlockStats<const N: usize> {
+    /// YᵀY of the block's columns \[unit of Y²\].
     pub yty: SMatrix<f64, N, N>,
+    /// YᵀX of the block's columns \[unit of Y·X\].
     pub ytx: SVector<f64, N>,
 }
 
@@ -203,12 +210,12 @@ impl Regression {
     }
 
     /// Translational rows as scalar regressions (y, x) of a1.
-    pub(crate) fn thrust_rows(&self) -> [(SVector<f64, 1>, f64); 3] {
+    pub fn thrust_rows(&self) -> [(SVector<f64, 1>, f64); 3] {
         [0, 1, 2].map(|i| (SVector::<f64, 1>::new(self.thrust_regressor[i]), self.thrust_target[i]))
     }
 
     /// YᵀY, YᵀX of the thrust block.
-    pub(crate) fn thrust_stats(&self) -> BlockStats<1> {
+    pub fn thrust_stats(&self) -> BlockStats<1> {
         BlockStats {
             yty: SMatrix::<f64, 1, 1>::new(self.thrust_regressor.norm_squared()),
             ytx: SVector::<f64, 1>::new(self.thrust_regressor.dot(&self.thrust_target)),
@@ -216,7 +223,7 @@ impl Regression {
     }
 
     /// YᵀY, YᵀX of rotational block `j` (0 roll, 1 pitch, 2 yaw).
-    pub(crate) fn rotational_stats(&self, j: usize) -> BlockStats<2> {
+    pub fn rotational_stats(&self, j: usize) -> BlockStats<2> {
         let y = self.rotational_regressor[j];
         let x = self.rotational_target[j];
         BlockStats { yty: y * y.transpose(), ytx: y * x }
@@ -230,11 +237,23 @@ const IN_THRUST: usize = 0; // (R e3)_x U1, (R e3)_y U1, (R e3)_z U1
 const IN_GRAVITY: usize = 3;
 const IN_ROTATIONAL: usize = 4; // U2, c2, U3, c3, U4, c4
 
+/// Input channels of the model-terms filter bank: 1, U1, p, q, r, body v_x, v_y, world v_x, v_y, v_z.
+const TERM_CHANNELS: usize = 10;
+const TERM_CONSTANT: usize = 0;
+const TERM_THRUST: usize = 1;
+const TERM_RATES: usize = 2;
+const TERM_BODY_VELOCITY: usize = 5;
+const TERM_WORLD_VELOCITY: usize = 7;
+/// The term channels from `TERM_RATES` on are measured signals (trapezoid under interval alignment).
+const TERM_MEASURED: usize = TERM_RATES;
+
 /// The measured (not commanded) factors of one sample's regressor entries.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Measured {
     body_z_world: Vector3<f64>,
     products: Vector3<f64>,
+    /// The term channels (all zero unless model terms are configured).
+    terms: SVector<f64, TERM_CHANNELS>,
 }
 
 /// The unfiltered signals of one sample.
@@ -331,7 +350,12 @@ impl RegressorConfig {
             inputs[IN_ROTATIONAL + 2 * j] = torques[j];
             inputs[IN_ROTATIONAL + 2 * j + 1] = products[j];
         }
-        Ok(Raw { differentiated, inputs, measured: Measured { body_z_world, products }, accelerometer })
+        Ok(Raw {
+            differentiated,
+            inputs,
+            measured: Measured { body_z_world, products, terms: term_channels(s) },
+            accelerometer,
+        })
     }
 }
 
@@ -350,6 +374,57 @@ fn interval_inputs(raw: &Raw, previous: &Measured, u: &Inputs) -> SVector<f64, I
     out
 }
 
+/// The term channels of a sample: 1 and U1 as given (held over the interval), the measured ones at the instant.
+fn term_channels(s: &Sample) -> SVector<f64, TERM_CHANNELS> {
+    let mut c = SVector::<f64, TERM_CHANNELS>::zeros();
+    c[TERM_CONSTANT] = 1.0;
+    c[TERM_THRUST] = s.inputs.u1_n;
+    c.fixed_rows_mut::<3>(TERM_RATES).copy_from(&s.body_rates_rad_s);
+    let body_velocity = s.world_from_body.inverse_transform_vector(&s.velocity_world_m_s);
+    c[TERM_BODY_VELOCITY] = body_velocity.x;
+    c[TERM_BODY_VELOCITY + 1] = body_velocity.y;
+    c.fixed_rows_mut::<3>(TERM_WORLD_VELOCITY).copy_from(&s.velocity_world_m_s);
+    c
+}
+
+/// The term channels averaged over the interval (the measured ones by the trapezoid).
+fn interval_terms(
+    current: &SVector<f64, TERM_CHANNELS>,
+    previous: &SVector<f64, TERM_CHANNELS>,
+) -> SVector<f64, TERM_CHANNELS> {
+    let mut out = *current;
+    for i in TERM_MEASURED..TERM_CHANNELS {
+        out[i] = 0.5 * (current[i] + previous[i]);
+    }
+    out
+}
+
+/// The nuisance columns of the configured terms from the filtered term channels `f`.
+fn term_columns(terms: &ModelTermsConfig, rows: TranslationalRows, f: &SVector<f64, TERM_CHANNELS>) -> TermColumns {
+    let mut out = TermColumns::default();
+    if terms.drag {
+        match rows {
+            TranslationalRows::AllAxes => out.thrust = -f.fixed_rows::<3>(TERM_WORLD_VELOCITY).into_owned(),
+            TranslationalRows::XOnly => out.thrust.x = -f[TERM_WORLD_VELOCITY],
+        }
+    }
+    for j in 0..3 {
+        out.rotational[j].x = match terms.trim[j] {
+            Trim::None => 0.0,
+            Trim::Constant => f[TERM_CONSTANT],
+            Trim::Thrust => f[TERM_THRUST],
+        };
+        out.rotational[j].y = match (terms.damping[j], j) {
+            (Damping::None, _) => 0.0,
+            (Damping::Rate, _) => -f[TERM_RATES + j],
+            // Roll from the lateral, pitch from the forward body velocity (yaw is refused by validation).
+            (Damping::Velocity, 0) => -f[TERM_BODY_VELOCITY + 1],
+            (Damping::Velocity, _) => -f[TERM_BODY_VELOCITY],
+        };
+    }
+    out
+}
+
 /// Turns samples into filtered regressions. Holds the filter states and the previous sample time.
 #[derive(Clone, Debug)]
 pub struct RegressorBuilder {
@@ -362,6 +437,9 @@ pub struct RegressorBuilder {
     /// The previous sample's measured factors (for [`RegressorAlignment::Interval`]).
     previous: Measured,
     cache: Option<(u64, FilterCoefficients)>,
+    /// The model terms whose columns are built (none by default).
+    terms: ModelTermsConfig,
+    term_filter: LowPass<TERM_CHANNELS>,
 }
 
 impl RegressorBuilder {
@@ -381,7 +459,22 @@ impl RegressorBuilder {
             previous_time_s: None,
             previous: Measured::default(),
             cache: None,
+            terms: ModelTermsConfig::default(),
+            term_filter: LowPass::new(),
         })
+    }
+
+    /// Also builds the nuisance columns of `terms` ([`Regression::terms`]); errors name `terms.*`.
+    pub fn with_terms(mut self, terms: &ModelTermsConfig) -> Result<Self, ConfigError> {
+        terms.validate()?;
+        if terms.drag && self.config.translational_source == TranslationalSource::Accelerometer {
+            return Err(ConfigError::Incompatible {
+                field: "terms.drag",
+                reason: "the drag column needs the velocity source; the accelerometer row has no velocity",
+            });
+        }
+        self.terms = *terms;
+        Ok(self)
     }
 
     /// The validated filter.
@@ -394,6 +487,7 @@ impl RegressorBuilder {
     pub fn restart(&mut self) {
         self.derivative = FilteredDerivative::zero();
         self.inputs = LowPass::new();
+        self.term_filter = LowPass::new();
         self.previous_time_s = None;
         self.previous = Measured::default();
     }
@@ -425,6 +519,7 @@ impl RegressorBuilder {
                 FilterInitialisation::FirstSample => {
                     self.derivative = FilteredDerivative::primed(&self.filter, &raw.differentiated);
                     self.inputs = LowPass::new();
+                    self.term_filter = LowPass::new();
                     self.previous_time_s = Some(sample.time_s);
                     self.previous = raw.measured;
                     return Ok(None);
@@ -441,10 +536,20 @@ impl RegressorBuilder {
             }
             RegressorAlignment::Instant => self.inputs.step(&c, &raw.inputs),
         };
+        let term_columns = if self.terms.has_columns() {
+            let channels = match self.config.alignment {
+                RegressorAlignment::Interval => interval_terms(&raw.measured.terms, &self.previous.terms),
+                RegressorAlignment::Instant => raw.measured.terms,
+            };
+            let filtered = self.term_filter.step(&c, &channels);
+            term_columns(&self.terms, self.config.translational_rows, &filtered)
+        } else {
+            TermColumns::default()
+        };
         self.previous_time_s = Some(sample.time_s);
         self.previous = raw.measured;
 
-        let mut r = Regression::default();
+        let mut r = Regression { terms: term_columns, ..Regression::default() };
         match raw.accelerometer {
             Some((fz, u1)) => {
                 r.thrust_regressor.z = u1;
@@ -494,6 +599,7 @@ mod tests {
             thrust_target: Vector3::new(4.0, 5.0, 6.0),
             rotational_regressor: [Vector2::new(7.0, 8.0), Vector2::new(9.0, 10.0), Vector2::new(11.0, 12.0)],
             rotational_target: Vector3::new(13.0, 14.0, 15.0),
+            terms: TermColumns::default(),
         };
         let (y, x) = r.to_dense();
         assert_eq!(Regression::from_dense(&y, &x).unwrap(), r);

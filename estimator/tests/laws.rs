@@ -188,13 +188,13 @@ fn rls_covariance_stays_bounded_without_excitation() {
     };
     let config = EstimatorConfig { law: LawConfig::Rls(rls), ..Default::default() };
     let mut largest: f64 = 0.0;
-    let e = run(&config, &samples, |_, d| {
-        let c = d.covariance.expect("rls has a covariance");
+    let e = run(&config, &samples, |e, _| {
+        let c = e.covariance().expect("rls has a covariance");
         largest = largest.max(c.symmetric_eigenvalues().max());
     });
     // Unbounded, the yaw covariance would have grown to 100·0.999^(−20000) ≈ 5·10¹⁰.
     assert!(largest <= 1e4 * (1.0 + 1e-12), "covariance eigenvalue {largest:e}");
-    let c = e.diagnostics().covariance.expect("rls");
+    let c = e.covariance().expect("rls");
     assert!(c[(5, 5)] > 0.99e4, "the unexcited yaw direction sits at the bound: {}", c[(5, 5)]);
     // The always-excited thrust block converges regardless.
     assert!((e.estimate()[0] - truth[0]).abs() < 1e-9, "a1 = {}", e.estimate()[0]);
@@ -222,4 +222,51 @@ fn bounds_hold_at_every_step_for_every_law() {
         EstimatorConfig { bounds, initial_estimate: [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], ..Default::default() };
     let err = Estimator::new(&config).expect_err("outside");
     assert!(matches!(err, ConfigError::InitialEstimateOutOfBounds { parameter: "a1", .. }), "{err}");
+}
+
+/// A trim and a rate damping outside the paper's model bias every law; with the matching model terms
+/// (`terms`) the projected rows are exact again, so batch least squares and RLS recover a1…a7 to round-off and the
+/// coefficients come back; a band-limited regression removes the trim by itself.
+#[test]
+fn model_terms_remove_the_bias_of_trim_and_damping() {
+    use quadest_estimator::{BandConfig, BatchLsConfig, Damping, ModelTermsConfig, Trim};
+    let truth = table1();
+    let trim = nalgebra::Vector3::new(0.8, -0.5, 0.3);
+    let damping = nalgebra::Vector3::new(1.5, 1.2, 0.6);
+    let samples = common::discrete_with_terms(&truth, 0.005, 4000, &RICH, History::Moving, &trim, &damping);
+    let base = EstimatorConfig {
+        sample_period_s: 0.005,
+        law: LawConfig::BatchLs(BatchLsConfig::default()),
+        ..Default::default()
+    };
+    let paper = run(&base, &samples, |_, _| {});
+    let bias = max_relative_error(&paper.estimate(), &truth);
+    assert!(bias > 0.02, "the terms must bias the paper's model, got {bias:e}");
+
+    let terms = ModelTermsConfig { trim: [Trim::Constant; 3], damping: [Damping::Rate; 3], ..Default::default() };
+    for law in [LawConfig::BatchLs(BatchLsConfig::default()), LawConfig::Rls(RlsConfig::default())] {
+        let config = EstimatorConfig { law, terms, ..base };
+        let e = run(&config, &samples, |_, _| {});
+        let error = max_relative_error(&e.estimate(), &truth);
+        assert!(error < 1e-6, "{:?}: {error:e}", law);
+        let t = e.term_estimate();
+        for j in 0..3 {
+            assert!((t.trim[j].expect("identified") - trim[j]).abs() < 1e-5, "{t:?}");
+            assert!((t.damping[j].expect("identified") - damping[j]).abs() < 1e-5, "{t:?}");
+        }
+    }
+    // Only the damping column: the trim biases it; with a 0.5 Hz high-pass the constant trim is outside the band
+    // but for the start-up transient of its filtered column (the filters start from zero), which batch LS keeps.
+    let damping_only = ModelTermsConfig { damping: [Damping::Rate; 3], ..Default::default() };
+    let e = run(&EstimatorConfig { terms: damping_only, ..base }, &samples, |_, _| {});
+    let unbanded = max_relative_error(&e.estimate(), &truth);
+    let band = ModelTermsConfig { band: Some(BandConfig { high_pass_hz: 0.5, low_pass_hz: None }), ..damping_only };
+    let e = run(&EstimatorConfig { terms: band, ..base }, &samples, |_, _| {});
+    let banded = max_relative_error(&e.estimate(), &truth);
+    eprintln!("paper model {bias:e}, damping only {unbanded:e}, damping + 0.5 Hz band {banded:e}");
+    assert!(banded < unbanded / 10.0, "band-limited {banded:e} against {unbanded:e}");
+    // A wrong model (trim only, no damping) stays biased: the stage removes only what its columns span.
+    let trim_only = ModelTermsConfig { trim: [Trim::Constant; 3], ..Default::default() };
+    let e = run(&EstimatorConfig { terms: trim_only, ..base }, &samples, |_, _| {});
+    assert!(max_relative_error(&e.estimate(), &truth) > 0.01);
 }

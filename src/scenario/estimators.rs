@@ -1,10 +1,10 @@
 //! The `estimators:` section: one entry per estimator, converted into a [`quadest_estimator::EstimatorConfig`].
 
 use quadest_estimator::{
-    AdaptiveConfig, BatchLsConfig, DremConfig, EstimatorConfig, ExcitationConfig, ExcitationCriterion, FilterConfig,
-    FilterDiscretisation, FilterInitialisation, FiniteTimeConfig, Gain, GradientConfig, IvConfig, LawConfig,
-    ParameterBounds, RegressorAlignment, RegressorConfig, RegressorForm, RlsConfig, RotorLayout, RotorModel,
-    RotorModelConfig, TranslationalRows, TranslationalSource,
+    AdaptiveConfig, BandConfig, BatchLsConfig, Damping, DremConfig, EstimatorConfig, ExcitationConfig,
+    ExcitationCriterion, FilterConfig, FilterDiscretisation, FilterInitialisation, FiniteTimeConfig, Gain,
+    GradientConfig, IvConfig, LawConfig, ModelTermsConfig, ParameterBounds, RegressorAlignment, RegressorConfig,
+    RegressorForm, RlsConfig, RotorLayout, RotorModel, RotorModelConfig, TranslationalRows, TranslationalSource, Trim,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -461,6 +461,123 @@ pub enum AttitudeSource {
     AttitudeFilter,
 }
 
+/// The trim column of a rotational axis (estimator crate `terms::Trim`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TrimSpec {
+    /// No trim. Default.
+    #[default]
+    None,
+    /// A constant angular-acceleration offset [rad/s²] (rotor mismatch, a bent arm).
+    Constant,
+    /// An offset proportional to the collective thrust [rad/(s²·N)] (a centre-of-mass offset).
+    Thrust,
+}
+
+/// The damping column of a rotational axis (estimator crate `terms::Damping`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingSpec {
+    /// No damping. Default.
+    #[default]
+    None,
+    /// Rate damping [1/s] (inflow damping of roll and pitch, rotor drag in yaw).
+    Rate,
+    /// A moment proportional to the body velocity [rad/(s²·m/s)]: roll from lateral, pitch from forward velocity
+    /// (not for yaw). Needs attitude and velocity.
+    Velocity,
+}
+
+/// One value for roll, pitch and yaw, or three (`[roll, pitch, yaw]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum PerAxis<T> {
+    /// The same for every axis.
+    All(T),
+    /// Roll, pitch, yaw.
+    Each([T; 3]),
+}
+
+impl<T: Copy + Default> Default for PerAxis<T> {
+    fn default() -> Self {
+        PerAxis::All(T::default())
+    }
+}
+
+impl<T: Copy> PerAxis<T> {
+    /// The three values (roll, pitch, yaw).
+    pub fn values(&self) -> [T; 3] {
+        match self {
+            PerAxis::All(v) => [*v; 3],
+            PerAxis::Each(v) => *v,
+        }
+    }
+}
+
+/// The band of band-limited regression.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BandSpec {
+    /// First-order high-pass corner [Hz], > 0.
+    pub high_pass_hz: f64,
+    /// Optional first-order low-pass corner [Hz], > `high_pass_hz`. Default none.
+    #[serde(default)]
+    pub low_pass_hz: Option<f64>,
+}
+
+/// Model terms outside the paper's model (estimator crate `terms`; docs/real-flights.md): each optional, all off
+/// by default. The laws keep estimating a1…a7; the terms' columns are projected out of every row exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct TermsSpec {
+    /// Trim column per rotational axis: `none`, `constant` or `thrust`, one value or three. Default `none`.
+    pub trim: PerAxis<TrimSpec>,
+    /// Damping column per rotational axis: `none`, `rate` or `velocity` (roll and pitch only), one value or three.
+    /// Default `none`.
+    pub damping: PerAxis<DampingSpec>,
+    /// Linear translational drag column −v on the a1 rows (needs `translational: velocity_all_axes` or
+    /// `velocity_x_only`). Default false.
+    pub drag: bool,
+    /// Forgetting rate of the terms' statistics [1/s], ≥ 0. Default 0.1.
+    pub forgetting_per_s: f64,
+    /// Band-limited regression: the same band-pass on target and regressor. Default none.
+    pub band: Option<BandSpec>,
+}
+
+impl Default for TermsSpec {
+    fn default() -> Self {
+        let d = ModelTermsConfig::default();
+        TermsSpec {
+            trim: PerAxis::default(),
+            damping: PerAxis::default(),
+            drag: d.drag,
+            forgetting_per_s: d.forgetting_per_s,
+            band: None,
+        }
+    }
+}
+
+impl TermsSpec {
+    /// The estimator crate's configuration (validated by the estimator).
+    pub fn to_config(&self) -> ModelTermsConfig {
+        ModelTermsConfig {
+            trim: self.trim.values().map(|t| match t {
+                TrimSpec::None => Trim::None,
+                TrimSpec::Constant => Trim::Constant,
+                TrimSpec::Thrust => Trim::Thrust,
+            }),
+            damping: self.damping.values().map(|d| match d {
+                DampingSpec::None => Damping::None,
+                DampingSpec::Rate => Damping::Rate,
+                DampingSpec::Velocity => Damping::Velocity,
+            }),
+            drag: self.drag,
+            forgetting_per_s: self.forgetting_per_s,
+            band: self.band.map(|b| BandConfig { high_pass_hz: b.high_pass_hz, low_pass_hz: b.low_pass_hz }),
+        }
+    }
+}
+
 /// One online estimator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -512,6 +629,9 @@ pub struct EstimatorSpec {
     /// The excitation monitor's verdict. Default: scale-free, relative standard error ≤ 0.05 in every block.
     #[serde(default)]
     pub excitation: ExcitationSpec,
+    /// Model terms outside the paper's model: trim, damping, drag, band-limited regression. Default none.
+    #[serde(default)]
+    pub terms: TermsSpec,
 }
 
 impl EstimatorSpec {
@@ -572,7 +692,16 @@ impl EstimatorSpec {
             initial_estimate: self.initial_estimate,
             bounds,
             excitation,
+            terms: self.terms.to_config(),
         };
+        quadest_estimator::ModelTerms::new(&config.terms).map_err(|e| ("terms".to_owned(), e.to_string()))?;
+        if config.terms.drag && self.translational == TranslationalSpec::Accelerometer {
+            return Err((
+                "terms.drag".into(),
+                "the drag column needs the velocity source (translational: velocity_all_axes or velocity_x_only)"
+                    .into(),
+            ));
+        }
         if matches!(self.inputs, InputSource::MotorModel | InputSource::Rpm) {
             let Some(model) = &self.rotor_model else {
                 return Err((

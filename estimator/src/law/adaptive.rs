@@ -22,7 +22,7 @@
 //! steps (each step is the implicit step of a fixed Γ); the error of a block with column correlation ρ decays at
 //! least as fast as e^(−(1−|ρ|) t/τ) while P is stationary.
 
-use super::{EstimationLaw, Gain, GainRule, LawKind, LawSetup, TimeStep, implicit_step, thrust_part};
+use super::{EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, thrust_part};
 use crate::Parameters;
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
@@ -76,10 +76,6 @@ impl AdaptiveLaw {
 }
 
 impl EstimationLaw for AdaptiveLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::Adaptive
-    }
-
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (decay, weight) = self.forgetting.coefficients(dt);
         self.info.accumulate(regression, decay, weight); // eq. (7)

@@ -10,7 +10,7 @@
 //! the columns' units); until then the block keeps its initial estimate. Every sample has unit weight (unlike the P of eq. 7, which weights by dt), so the solution equals
 //! RLS with λ = 1.
 
-use super::{EstimationLaw, LawKind, LawSetup, TimeStep};
+use super::{EstimationLaw, LawSetup, TimeStep};
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
 use crate::information::{BlockInformation, Information, conditioning, rotational_offset};
@@ -102,10 +102,6 @@ impl BatchLsLaw {
 }
 
 impl EstimationLaw for BatchLsLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::BatchLs
-    }
-
     fn update(&mut self, regression: &Regression, _dt: TimeStep) {
         self.info.accumulate(regression, 1.0, 1.0);
         for (i, v) in solve_all(&self.info, self.ratio).into_iter().enumerate() {

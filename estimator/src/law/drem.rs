@@ -24,7 +24,7 @@
 //! Z̃_i,n = Z̃_i,n−1/(1 + dt γ_i φ²): every parameter error is monotone non-increasing, with no overshoot and no
 //! coupling between parameters — DREM's defining property.
 
-use super::{EstimationLaw, Gain, LawKind, LawSetup, TimeStep, thrust_part};
+use super::{EstimationLaw, Gain, LawSetup, TimeStep, thrust_part};
 use crate::Parameters;
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
@@ -91,10 +91,6 @@ impl DremLaw {
 }
 
 impl EstimationLaw for DremLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::Drem
-    }
-
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (decay, weight) = self.forgetting.coefficients(dt);
         self.info.accumulate(regression, decay, weight);

@@ -26,7 +26,7 @@
 //! samples of a block came back at a constant speed that is tiny against the excursion (measured on the paper's
 //! simulation: a3 at 4·10⁸ after 20 s). With an absolute Γ the absolute `boundary_layer` ε is used, as before.
 
-use super::{EstimationLaw, Gain, GainRule, LawKind, LawSetup, TimeStep, implicit_step};
+use super::{EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step};
 use crate::Parameters;
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
@@ -143,10 +143,6 @@ impl FiniteTimeLaw {
 }
 
 impl EstimationLaw for FiniteTimeLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::FiniteTime
-    }
-
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (decay, weight) = self.forgetting.coefficients(dt);
         self.info.accumulate(regression, decay, weight);

@@ -15,7 +15,7 @@
 //! columns' correlation matrix: time constant τ for a well-conditioned block on any vehicle, and no ν is needed
 //! (the implicit step is stable for any gain). ν applies to an absolute Γ only.
 
-use super::{EstimationLaw, Gain, GainRule, LawKind, LawSetup, TimeStep, implicit_step, thrust_part};
+use super::{EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, thrust_part};
 use crate::Parameters;
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
@@ -78,10 +78,6 @@ impl GradientLaw {
 }
 
 impl EstimationLaw for GradientLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::Gradient
-    }
-
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let s = dt.seconds();
         let t = regression.thrust_stats();

@@ -23,7 +23,7 @@
 //! column norms ≥ `min_conditioning`); until then it keeps its initial estimate. The delay is rounded to whole
 //! samples and capped at [`MAX_INSTRUMENT_DELAY_SAMPLES`].
 
-use super::{EstimationLaw, LawKind, LawSetup, TimeStep};
+use super::{EstimationLaw, LawSetup, TimeStep};
 use crate::Parameters;
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
@@ -104,10 +104,6 @@ fn conditioning2(m: &Matrix2<f64>) -> f64 {
 }
 
 impl EstimationLaw for IvLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::Iv
-    }
-
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         self.head = (self.head + 1) % self.past.len();
         self.past[self.head] = *regression;

@@ -256,10 +256,13 @@ impl LawSetup {
 }
 
 /// An estimation law: fed one regression per step, keeps an estimate of Z.
+///
+/// Implement it to run a law of your own on the crate's pipeline ([`Estimator::with_law`](crate::Estimator::with_law)):
+/// the building blocks are public — the per-block statistics [`Regression::thrust_stats`] and
+/// [`Regression::rotational_stats`], [`Information`] with [`Information::accumulate`] and exact [`Forgetting`](crate::information::Forgetting),
+/// the stable [`implicit_step`], [`Bounds::project`], and the closed-form 1×1/2×2 algebra of
+/// [`crate::linalg::SmallSym`].
 pub trait EstimationLaw {
-    /// Which law this is.
-    fn kind(&self) -> LawKind;
-
     /// One step: the regression X = Y·Z of the newest sample, a time `dt` after the previous one.
     fn update(&mut self, regression: &Regression, dt: TimeStep);
 
@@ -382,11 +385,22 @@ impl Law {
     }
 }
 
-impl EstimationLaw for Law {
-    fn kind(&self) -> LawKind {
-        self.inner().kind()
+impl Law {
+    /// Which law this is.
+    pub fn kind(&self) -> LawKind {
+        match self {
+            Law::Adaptive(_) => LawKind::Adaptive,
+            Law::FiniteTime(_) => LawKind::FiniteTime,
+            Law::Rls(_) => LawKind::Rls,
+            Law::Gradient(_) => LawKind::Gradient,
+            Law::Drem(_) => LawKind::Drem,
+            Law::BatchLs(_) => LawKind::BatchLs,
+            Law::Iv(_) => LawKind::Iv,
+        }
     }
+}
 
+impl EstimationLaw for Law {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         match self {
             Law::Adaptive(l) => l.update(regression, dt),
@@ -413,7 +427,7 @@ impl EstimationLaw for Law {
 }
 
 /// Block {a1} of `z`.
-pub(crate) fn thrust_part(z: &Parameters) -> nalgebra::SVector<f64, 1> {
+pub fn thrust_part(z: &Parameters) -> nalgebra::SVector<f64, 1> {
     nalgebra::SVector::<f64, 1>::new(z[0])
 }
 
@@ -421,7 +435,7 @@ pub(crate) fn thrust_part(z: &Parameters) -> nalgebra::SVector<f64, 1> {
 /// (Γ⁻¹ + s P) Ẑ_n = Γ⁻¹ Ẑ_n−1 + s Q, i.e. (I + s Γ P) Ẑ_n = Ẑ_n−1 + s Γ Q. The matrix is symmetric positive
 /// definite for any Γ > 0, s ≥ 0 and P ⪰ 0, so the step is stable for any gain. Keeps `z` if the solve fails
 /// (non-finite data).
-pub(crate) fn implicit_step<const N: usize>(
+pub fn implicit_step<const N: usize>(
     z: &nalgebra::SVector<f64, N>,
     gamma_inv: &nalgebra::SVector<f64, N>,
     p: &SMatrix<f64, N, N>,

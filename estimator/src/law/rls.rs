@@ -29,7 +29,7 @@
 //!
 //! This law has no P; the excitation monitor runs on its own P.
 
-use super::{EstimationLaw, LawKind, LawSetup, TimeStep, thrust_part};
+use super::{EstimationLaw, LawSetup, TimeStep, thrust_part};
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
 use crate::information::{BlockInformation, Forgetting, conditioning, rotational_offset, rotational_part};
@@ -202,10 +202,6 @@ impl RlsLaw {
 }
 
 impl EstimationLaw for RlsLaw {
-    fn kind(&self) -> LawKind {
-        LawKind::Rls
-    }
-
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (lambda, _) = self.forgetting.coefficients(dt);
         let mut z0 = thrust_part(&self.z);

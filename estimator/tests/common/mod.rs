@@ -114,6 +114,20 @@ pub enum History {
 /// too); under [`History::Moving`] the vehicle is level and turning at the profile's rates. The specific force
 /// is what an accelerometer reads, a1 U1_n e3.
 pub fn discrete(z: &Parameters, dt: f64, n: usize, profile: &Profile, history: History) -> Vec<Sample> {
+    discrete_with_terms(z, dt, n, profile, history, &Vector3::zeros(), &Vector3::zeros())
+}
+
+/// [`discrete`] with a constant trim c \[rad/s²\] and a rate damping d \[1/s\] per rotational axis outside the
+/// paper's model: (p_n − p_{n−1})/dt = a2 U2_n + a3 ½(q r|n−1 + q r|n) + c_x − d_x ½(p_n−1 + p_n), and alike.
+pub fn discrete_with_terms(
+    z: &Parameters,
+    dt: f64,
+    n: usize,
+    profile: &Profile,
+    history: History,
+    trim: &Vector3<f64>,
+    damping: &Vector3<f64>,
+) -> Vec<Sample> {
     let mut out = Vec::with_capacity(n);
     let rates = |t: f64| Vector3::new((profile.p)(t), (profile.q)(t), (profile.r)(t));
     let products = |w: &Vector3<f64>| Vector3::new(w.y * w.z, w.x * w.z, w.x * w.y);
@@ -129,7 +143,8 @@ pub fn discrete(z: &Parameters, dt: f64, n: usize, profile: &Profile, history: H
         let w = rates(t);
         let d = (w - w_prev) / dt;
         let c_mean = (products(&w) + products(&w_prev)) * 0.5;
-        let u = (d - ratios.component_mul(&c_mean)).component_div(&gains);
+        let w_mean = (w + w_prev) * 0.5;
+        let u = (d - ratios.component_mul(&c_mean) - trim + damping.component_mul(&w_mean)).component_div(&gains);
         if i > 0 {
             attitude *= UnitQuaternion::from_scaled_axis(w * dt);
         }

@@ -1,0 +1,534 @@
+//! Model terms outside the paper's model that real flights need: a trim per rotational axis, a damping column
+//! per rotational axis, a translational drag column, and band-limited regression. Each is optional; all are off
+//! by default, and then the regression passes through unchanged.
+//!
+//! # The extended rows
+//!
+//! ```text
+//! ṗ = a2 U2 + a3 q r + c_x · t_x − d_x · m_x        t: trim column, m: damping column
+//! q̇ = a4 U3 + a5 p r + c_y · t_y − d_y · m_y
+//! ṙ = a6 U4 + a7 p q + c_z · t_z − d_z · m_z
+//! v̇ = a1 R e3 U1 − g e3 − k · v
+//! ```
+//!
+//! | term | column | coefficient \[unit\] | what it models |
+//! |---|---|---|---|
+//! | [`Trim::Constant`] | 1 | c \[rad/s²\] | a constant torque offset / J (rotor mismatch, a bent arm) |
+//! | [`Trim::Thrust`] | U1 \[N\] | c \[rad/(s²·N)\] | a centre-of-mass offset: torque r × U1 e3, c = offset/J |
+//! | [`Damping::Rate`] | −p, −q, −r \[rad/s\] | d \[1/s\] | rate damping: inflow damping of roll and pitch, rotor drag in yaw |
+//! | [`Damping::Velocity`] | −v_y, −v_x (body) \[m/s\] | d \[rad/(s²·m/s)\] | the moment of the rotor drag (H-force) and blade flapping at the hub's airspeed (roll from lateral, pitch from forward velocity) |
+//! | `drag` | −v (world) \[m/s\] | k \[1/s\] | linear translational drag (rotor drag, body drag near hover) |
+//!
+//! Every column passes the regressor's filter 1/(k s + 1) like the paper's columns, so each extended row is an
+//! exact linear identity X = Y·Z + N·θ in the filtered signals.
+//!
+//! # How the coefficients are removed: exact online partialling-out
+//!
+//! The laws keep estimating a1…a7 only. Each block's nuisance columns N (the trim and damping column of an axis;
+//! the drag column of the three translational rows) are projected out of every row before the law sees it, with
+//! the forgetting statistics S_NN = Σ NNᵀ, S_NY = Σ NYᵀ, S_NX = Σ N X (current row included):
+//!
+//! ```text
+//! X̃ = X − Nᵀ S_NN⁻¹ S_NX,    Ỹ = Y − Nᵀ S_NN⁻¹ S_NY
+//! ```
+//!
+//! When every row so far satisfies X = Y·Z + Nᵀθ, S_NX = S_NY Z + S_NN θ, so X̃ = Ỹ Z **exactly** for every row:
+//! the identity the estimator keeps exact survives, and every law (including the gradient and IV laws that never
+//! form P) works unchanged on the projected rows. For least squares this is the Frisch–Waugh–Lovell theorem applied
+//! online. The coefficient itself follows from the law's estimate: θ̂ = S_NN⁻¹ (S_NX − S_NY Ẑ). Until S_NN is
+//! invertible (conditioning det/Π diag ≥ [`MIN_CONDITIONING`], every column with power),
+//! the block's rows are passed as zero rows, which are exact too and carry no information.
+//!
+//! # Band-limited regression
+//!
+//! [`BandConfig`] applies one more linear filter — a first-order high-pass, optionally a first-order low-pass — to
+//! every entry of every row (targets, regressor and nuisance columns alike). The same linear filter on both sides
+//! keeps X = Y·Z exact whatever Z, and confines the regression to the band where the model holds: on real flights
+//! the content below ≈ 2 Hz is dominated by terms the model lacks (docs/real-flights.md). A high-pass removes a
+//! constant trim by itself, so [`Trim::Constant`] is redundant with a band.
+
+use crate::error::ConfigError;
+use crate::information::Forgetting;
+use crate::law::TimeStep;
+use crate::linalg::SmallSym;
+use crate::regressor::Regression;
+use crate::{MIN_CONDITIONING, Parameters};
+use nalgebra::{SMatrix, SVector, Vector2, Vector3};
+
+/// The trim column of one rotational axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Trim {
+    /// No trim term. Default.
+    #[default]
+    None,
+    /// A constant angular-acceleration offset c \[rad/s²\] (column 1).
+    Constant,
+    /// An offset proportional to the collective thrust, c \[rad/(s²·N)\] (column U1): a centre-of-mass offset.
+    Thrust,
+}
+
+/// The damping column of one rotational axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Damping {
+    /// No damping term. Default.
+    #[default]
+    None,
+    /// Rate damping d \[1/s\] (column −p, −q or −r).
+    Rate,
+    /// Velocity-proportional moment d \[rad/(s²·m/s)\] (column −v_y body for roll, −v_x body for pitch; not for
+    /// yaw). Needs the attitude and world velocity in every sample.
+    Velocity,
+}
+
+/// Band-limited regression: the same first-order filters on every entry of every row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandConfig {
+    /// Corner of the first-order high-pass \[Hz\], > 0 and finite.
+    pub high_pass_hz: f64,
+    /// Corner of an optional first-order low-pass \[Hz\], > `high_pass_hz`; `None` (default) for none (the
+    /// regressor's own filter 1/(k s + 1) already limits the band from above).
+    pub low_pass_hz: Option<f64>,
+}
+
+/// Which model terms the estimator adds. Default: none (the paper's model).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelTermsConfig {
+    /// Trim column per rotational axis (roll, pitch, yaw). Default none.
+    pub trim: [Trim; 3],
+    /// Damping column per rotational axis (roll, pitch, yaw). Default none.
+    pub damping: [Damping; 3],
+    /// Linear translational drag column −v on the three translational rows. Default false. Needs the velocity
+    /// source with all axes.
+    pub drag: bool,
+    /// Forgetting rate of the nuisance statistics S_NN, S_NY, S_NX \[1/s\], ≥ 0. Default 0.1 (a 10 s memory: a trim
+    /// may drift with the battery). With a constant column the projection then removes content below ℓ/2π ≈
+    /// 0.016 Hz.
+    pub forgetting_per_s: f64,
+    /// Band-limited regression. Default `None`.
+    pub band: Option<BandConfig>,
+}
+
+impl Default for ModelTermsConfig {
+    fn default() -> Self {
+        ModelTermsConfig {
+            trim: [Trim::None; 3],
+            damping: [Damping::None; 3],
+            drag: false,
+            forgetting_per_s: 0.1,
+            band: None,
+        }
+    }
+}
+
+impl ModelTermsConfig {
+    /// True when no term and no band is configured: the regression passes through unchanged.
+    pub fn is_off(&self) -> bool {
+        !self.has_columns() && self.band.is_none()
+    }
+
+    /// True when any nuisance column is configured.
+    pub fn has_columns(&self) -> bool {
+        self.drag || self.trim.iter().any(|t| *t != Trim::None) || self.damping.iter().any(|d| *d != Damping::None)
+    }
+
+    /// Checks the values and combinations; errors name `terms.*`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        Forgetting::new(self.forgetting_per_s, "terms.forgetting_per_s")?;
+        if self.damping[2] == Damping::Velocity {
+            return Err(ConfigError::Incompatible {
+                field: "terms.damping[2]",
+                reason: "the velocity-proportional moment applies to roll and pitch; use rate damping in yaw",
+            });
+        }
+        if let Some(band) = &self.band {
+            if !(band.high_pass_hz.is_finite() && band.high_pass_hz > 0.0) {
+                return Err(ConfigError::out_of_range("terms.band.high_pass_hz", "finite and > 0", band.high_pass_hz));
+            }
+            if let Some(low) = band.low_pass_hz
+                && !(low.is_finite() && low > band.high_pass_hz)
+            {
+                return Err(ConfigError::out_of_range("terms.band.low_pass_hz", "finite and > high_pass_hz", low));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The nuisance columns of one regression, filtered like the paper's columns (zero where not configured).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TermColumns {
+    /// The drag column of translational rows 0–2 (−v_world, filtered) \[m/s\].
+    pub thrust: Vector3<f64>,
+    /// Per rotational row (roll, pitch, yaw): the trim column (1 or U1 \[N\]), then the damping column (−rate
+    /// \[rad/s\] or −body velocity \[m/s\]).
+    pub rotational: [Vector2<f64>; 3],
+}
+
+/// The nuisance coefficients, as far as they are identified (`None`: not configured or not yet identifiable).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TermEstimate {
+    /// Trim coefficient per axis (roll, pitch, yaw): \[rad/s²\] for [`Trim::Constant`], \[rad/(s²·N)\] for
+    /// [`Trim::Thrust`].
+    pub trim: [Option<f64>; 3],
+    /// Damping coefficient per axis: \[1/s\] for [`Damping::Rate`], \[rad/(s²·m/s)\] for [`Damping::Velocity`].
+    pub damping: [Option<f64>; 3],
+    /// Translational drag coefficient k \[1/s\] (drag force per mass and velocity).
+    pub drag_per_s: Option<f64>,
+}
+
+/// First-order filters applied alike to every entry of a packed regression.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct BandFilter {
+    high_pass_time_constant_s: f64,
+    low_pass_time_constant_s: Option<f64>,
+    previous_input: Option<SVector<f64, PACKED>>,
+    high_pass: SVector<f64, PACKED>,
+    low_pass: SVector<f64, PACKED>,
+}
+
+/// Entries of a packed regression: thrust regressor (3), thrust target (3), rotational regressor (6), rotational
+/// target (3), drag column (3), trim and damping columns (6).
+const PACKED: usize = 24;
+
+fn pack(r: &Regression) -> SVector<f64, PACKED> {
+    let mut v = SVector::<f64, PACKED>::zeros();
+    v.fixed_rows_mut::<3>(0).copy_from(&r.thrust_regressor);
+    v.fixed_rows_mut::<3>(3).copy_from(&r.thrust_target);
+    for j in 0..3 {
+        v.fixed_rows_mut::<2>(6 + 2 * j).copy_from(&r.rotational_regressor[j]);
+        v.fixed_rows_mut::<2>(18 + 2 * j).copy_from(&r.terms.rotational[j]);
+    }
+    v.fixed_rows_mut::<3>(12).copy_from(&r.rotational_target);
+    v.fixed_rows_mut::<3>(15).copy_from(&r.terms.thrust);
+    v
+}
+
+fn unpack(v: &SVector<f64, PACKED>) -> Regression {
+    let mut r = Regression {
+        thrust_regressor: v.fixed_rows::<3>(0).into_owned(),
+        thrust_target: v.fixed_rows::<3>(3).into_owned(),
+        rotational_target: v.fixed_rows::<3>(12).into_owned(),
+        ..Regression::default()
+    };
+    r.terms.thrust = v.fixed_rows::<3>(15).into_owned();
+    for j in 0..3 {
+        r.rotational_regressor[j] = v.fixed_rows::<2>(6 + 2 * j).into_owned();
+        r.terms.rotational[j] = v.fixed_rows::<2>(18 + 2 * j).into_owned();
+    }
+    r
+}
+
+impl BandFilter {
+    fn new(band: &BandConfig) -> Self {
+        let tau = |hz: f64| 1.0 / (2.0 * core::f64::consts::PI * hz);
+        BandFilter {
+            high_pass_time_constant_s: tau(band.high_pass_hz),
+            low_pass_time_constant_s: band.low_pass_hz.map(tau),
+            previous_input: None,
+            high_pass: SVector::zeros(),
+            low_pass: SVector::zeros(),
+        }
+    }
+
+    /// Backward-Euler high-pass y_n = a (y_n−1 + x_n − x_n−1), a = τ/(τ + dt), started as if the input had
+    /// always been x_0 (output 0); then the optional backward-Euler low-pass from zero. Linear in the input
+    /// sequence, so it maps X = Y·Z rows to X = Y·Z rows.
+    fn step(&mut self, x: &SVector<f64, PACKED>, dt_s: f64) -> SVector<f64, PACKED> {
+        let previous = self.previous_input.unwrap_or(*x);
+        let a = self.high_pass_time_constant_s / (self.high_pass_time_constant_s + dt_s);
+        self.high_pass = (self.high_pass + x - previous) * a;
+        self.previous_input = Some(*x);
+        match self.low_pass_time_constant_s {
+            Some(tau) => {
+                let b = dt_s / (tau + dt_s);
+                self.low_pass += (self.high_pass - self.low_pass) * b;
+                self.low_pass
+            }
+            None => self.high_pass,
+        }
+    }
+}
+
+/// The forgetting statistics of K nuisance columns against a block of P parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Projection<const K: usize, const P: usize> {
+    active: [bool; K],
+    nn: SMatrix<f64, K, K>,
+    ny: SMatrix<f64, K, P>,
+    nx: SVector<f64, K>,
+}
+
+impl<const K: usize, const P: usize> Projection<K, P>
+where
+    SMatrix<f64, K, K>: SmallSym<K>,
+{
+    fn new(active: [bool; K]) -> Self {
+        Projection { active, nn: SMatrix::zeros(), ny: SMatrix::zeros(), nx: SVector::zeros() }
+    }
+
+    fn is_used(&self) -> bool {
+        self.active.iter().any(|a| *a)
+    }
+
+    /// `n` with the entries of inactive columns zeroed.
+    fn masked(&self, mut n: SVector<f64, K>) -> SVector<f64, K> {
+        for (i, active) in self.active.iter().enumerate() {
+            if !active {
+                n[i] = 0.0;
+            }
+        }
+        n
+    }
+
+    /// Masks the rows' nuisance columns, then adds them to the statistics.
+    fn accumulate(&mut self, rows: &mut [(SVector<f64, K>, SVector<f64, P>, f64)], decay: f64, weight: f64) {
+        self.nn *= decay;
+        self.ny *= decay;
+        self.nx *= decay;
+        for (n, y, x) in rows.iter_mut() {
+            *n = self.masked(*n);
+            self.nn += *n * n.transpose() * weight;
+            self.ny += *n * y.transpose() * weight;
+            self.nx += *n * (*x * weight);
+        }
+    }
+
+    /// S_NN with every inactive column's diagonal set to 1 (its row and column are zero), when it is invertible
+    /// and well conditioned; `None` before that.
+    fn effective_nn(&self) -> Option<SMatrix<f64, K, K>> {
+        let mut m = self.nn;
+        for (i, active) in self.active.iter().enumerate() {
+            if !active {
+                m[(i, i)] = 1.0;
+            } else if !(m[(i, i)].is_finite() && m[(i, i)] > f64::MIN_POSITIVE) {
+                return None;
+            }
+        }
+        (crate::information::conditioning(&m) >= MIN_CONDITIONING).then_some(m)
+    }
+
+    /// The rows with the nuisance columns projected out; zero rows while S_NN is not yet usable.
+    fn project(&self, rows: &mut [(SVector<f64, K>, SVector<f64, P>, f64)]) {
+        let Some(m) = self.effective_nn() else {
+            for row in rows.iter_mut() {
+                *row = (SVector::zeros(), SVector::zeros(), 0.0);
+            }
+            return;
+        };
+        for (n, y, x) in rows.iter_mut() {
+            // w = S_NN⁻¹ n (S_NN symmetric), then X̃ = X − wᵀ S_NX, Ỹ = Y − S_NYᵀ w.
+            let Some(w) = m.solve_spd(n) else {
+                *n = SVector::zeros();
+                *y = SVector::zeros();
+                *x = 0.0;
+                continue;
+            };
+            *x -= w.dot(&self.nx);
+            *y -= self.ny.transpose() * w;
+        }
+    }
+
+    /// θ̂ = S_NN⁻¹ (S_NX − S_NY ẑ) per column (`None` for inactive columns or while S_NN is not usable).
+    fn coefficients(&self, z: &SVector<f64, P>) -> [Option<f64>; K] {
+        let mut out = [None; K];
+        if let Some(m) = self.effective_nn()
+            && let Some(theta) = m.solve_spd(&(self.nx - self.ny * z))
+        {
+            for i in 0..K {
+                if self.active[i] {
+                    out[i] = Some(theta[i]);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The model-terms stage between the regressor and the law; see the [module documentation](self).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelTerms {
+    band: Option<BandFilter>,
+    forgetting: Forgetting,
+    thrust: Projection<1, 1>,
+    rotational: [Projection<2, 2>; 3],
+}
+
+impl ModelTerms {
+    /// Validates `config` (errors name `terms.*`).
+    pub fn new(config: &ModelTermsConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let rotational =
+            [0, 1, 2].map(|j| Projection::new([config.trim[j] != Trim::None, config.damping[j] != Damping::None]));
+        Ok(ModelTerms {
+            band: config.band.as_ref().map(BandFilter::new),
+            forgetting: Forgetting::new(config.forgetting_per_s, "terms.forgetting_per_s")?,
+            thrust: Projection::new([config.drag]),
+            rotational,
+        })
+    }
+
+    /// Starts the band filter afresh (after a gap in the data); the nuisance statistics are kept.
+    pub fn restart(&mut self) {
+        if let Some(band) = &mut self.band {
+            band.previous_input = None;
+            band.high_pass = SVector::zeros();
+            band.low_pass = SVector::zeros();
+        }
+    }
+
+    /// The regression the law sees: band-limited, then with the nuisance columns projected out (its
+    /// [`Regression::terms`] are zero).
+    pub fn apply(&mut self, regression: &Regression, dt: TimeStep) -> Regression {
+        let r = match &mut self.band {
+            Some(band) => unpack(&band.step(&pack(regression), dt.seconds())),
+            None => *regression,
+        };
+        let (decay, weight) = self.forgetting.coefficients(dt);
+        let mut out = Regression { terms: TermColumns::default(), ..r };
+        if self.thrust.is_used() {
+            let mut rows = [0, 1, 2].map(|i| {
+                (
+                    SVector::<f64, 1>::new(r.terms.thrust[i]),
+                    SVector::<f64, 1>::new(r.thrust_regressor[i]),
+                    r.thrust_target[i],
+                )
+            });
+            self.thrust.accumulate(&mut rows, decay, weight);
+            self.thrust.project(&mut rows);
+            for (i, (_, y, x)) in rows.iter().enumerate() {
+                out.thrust_regressor[i] = y[0];
+                out.thrust_target[i] = *x;
+            }
+        }
+        for (j, projection) in self.rotational.iter_mut().enumerate() {
+            if !projection.is_used() {
+                continue;
+            }
+            let mut rows = [(r.terms.rotational[j], r.rotational_regressor[j], r.rotational_target[j])];
+            projection.accumulate(&mut rows, decay, weight);
+            projection.project(&mut rows);
+            out.rotational_regressor[j] = rows[0].1;
+            out.rotational_target[j] = rows[0].2;
+        }
+        out
+    }
+
+    /// The nuisance coefficients implied by the law's estimate `z`.
+    pub fn estimate(&self, z: &Parameters) -> TermEstimate {
+        let mut out = TermEstimate {
+            drag_per_s: self.thrust.coefficients(&SVector::<f64, 1>::new(z[0]))[0],
+            ..TermEstimate::default()
+        };
+        for (j, projection) in self.rotational.iter().enumerate() {
+            let c = projection.coefficients(&z.fixed_rows::<2>(1 + 2 * j).into_owned());
+            out.trim[j] = c[0];
+            out.damping[j] = c[1];
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn regression(t: f64, z: &Parameters, theta: &[f64; 7]) -> Regression {
+        // Arbitrary rows satisfying X = Y·Z + N·θ exactly.
+        let mut r = Regression::default();
+        for i in 0..3 {
+            let ti = t * (1.0 + i as f64);
+            r.thrust_regressor[i] = 2.0 + ti.sin();
+            r.terms.thrust[i] = (1.7 * ti).cos();
+            r.thrust_target[i] = r.thrust_regressor[i] * z[0] + r.terms.thrust[i] * theta[0];
+            let y = Vector2::new((3.0 * ti).sin(), (0.7 * ti).cos() * (1.3 * ti).sin());
+            let n = Vector2::new(1.0, (2.3 * ti).sin());
+            r.rotational_regressor[i] = y;
+            r.terms.rotational[i] = n;
+            r.rotational_target[i] =
+                y.dot(&z.fixed_rows::<2>(1 + 2 * i)) + n.x * theta[1 + 2 * i] + n.y * theta[2 + 2 * i];
+        }
+        r
+    }
+
+    fn all_terms() -> ModelTermsConfig {
+        ModelTermsConfig {
+            trim: [Trim::Constant; 3],
+            damping: [Damping::Rate; 3],
+            drag: true,
+            ..ModelTermsConfig::default()
+        }
+    }
+
+    #[test]
+    fn projected_rows_keep_the_identity_exactly_and_the_coefficients_come_back() {
+        let z = Parameters::from_column_slice(&[4.0, 7.6, -0.85, 7.6, 0.85, 16.4, 0.0]);
+        let theta = [0.3, 0.05, -1.2, -0.02, 0.8, 0.01, 0.4];
+        for band in [
+            None,
+            Some(BandConfig { high_pass_hz: 2.0, low_pass_hz: None }),
+            Some(BandConfig { high_pass_hz: 1.0, low_pass_hz: Some(20.0) }),
+        ] {
+            let mut terms = ModelTerms::new(&ModelTermsConfig { band, ..all_terms() }).unwrap();
+            let dt = TimeStep::new(0.005).unwrap();
+            for n in 0..400 {
+                let out = terms.apply(&regression(n as f64 * 0.005, &z, &theta), dt);
+                let residual = out.residual(&z);
+                let scale = out.rotational_target.amax().max(out.thrust_target.amax()).max(1.0);
+                assert!(residual.amax() <= 1e-12 * scale, "{band:?} n {n}: {residual}");
+                assert_eq!(out.terms, TermColumns::default());
+            }
+            if band.is_none() {
+                let e = terms.estimate(&z);
+                let close = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() < 1e-9;
+                assert!(close(e.drag_per_s, theta[0]));
+                for j in 0..3 {
+                    assert!(close(e.trim[j], theta[1 + 2 * j]), "{e:?}");
+                    assert!(close(e.damping[j], theta[2 + 2 * j]), "{e:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn off_terms_pass_the_regression_through() {
+        let mut terms = ModelTerms::new(&ModelTermsConfig::default()).unwrap();
+        let z = Parameters::repeat(1.0);
+        let r = regression(0.3, &z, &[0.0; 7]);
+        let out = terms.apply(&r, TimeStep::new(0.001).unwrap());
+        assert_eq!(out, Regression { terms: TermColumns::default(), ..r });
+        assert_eq!(terms.estimate(&z), TermEstimate::default());
+    }
+
+    #[test]
+    fn a_wrong_model_is_not_removed_by_unrelated_columns() {
+        // With the trim and damping columns of the wrong axis the rows are no longer exact: the stage removes only
+        // what its columns span.
+        let z = Parameters::repeat(1.0);
+        let theta = [0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut terms =
+            ModelTerms::new(&ModelTermsConfig { damping: [Damping::Rate; 3], ..Default::default() }).unwrap();
+        let dt = TimeStep::new(0.005).unwrap();
+        let mut worst: f64 = 0.0;
+        for n in 0..200 {
+            let out = terms.apply(&regression(n as f64 * 0.005, &z, &theta), dt);
+            worst = worst.max(out.residual(&z)[3].abs());
+        }
+        assert!(worst > 0.1, "a trim the model lacks must leave a residual, got {worst}");
+    }
+
+    #[test]
+    fn invalid_settings_are_refused_with_their_field() {
+        let bad = ModelTermsConfig { damping: [Damping::None, Damping::None, Damping::Velocity], ..Default::default() };
+        assert!(ModelTerms::new(&bad).unwrap_err().to_string().contains("terms.damping[2]"));
+        let bad =
+            ModelTermsConfig { band: Some(BandConfig { high_pass_hz: 0.0, low_pass_hz: None }), ..Default::default() };
+        assert!(ModelTerms::new(&bad).unwrap_err().to_string().contains("terms.band.high_pass_hz"));
+        let bad = ModelTermsConfig {
+            band: Some(BandConfig { high_pass_hz: 3.0, low_pass_hz: Some(2.0) }),
+            ..Default::default()
+        };
+        assert!(ModelTerms::new(&bad).unwrap_err().to_string().contains("terms.band.low_pass_hz"));
+        let bad = ModelTermsConfig { forgetting_per_s: -1.0, ..Default::default() };
+        assert!(ModelTerms::new(&bad).unwrap_err().to_string().contains("terms.forgetting_per_s"));
+    }
+}
