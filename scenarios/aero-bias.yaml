@@ -67,6 +67,10 @@ estimators:
   - {name: gradient, law: {kind: gradient}, rate_hz: 200, inputs: applied}
   - {name: drem, law: {kind: drem}, rate_hz: 200, inputs: applied}
   - {name: batch_ls, law: {kind: batch_ls}, rate_hz: 200, inputs: applied}
+  # The extended model (estimators[].terms, issue 14): a rate-damping column per rotational axis, projected out
+  # exactly; the same laws otherwise.
+  - {name: batch_ls_damping, law: {kind: batch_ls}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
+  - {name: adaptive_damping, law: {kind: adaptive}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
   # The paper's absolute Γ = 10 and λmin check, for comparison (what it reaches depends on the vehicle's size).
 expect:
   - kind: no_crash
@@ -81,3 +85,9 @@ expect:
   - {kind: excitation, estimator: adaptive, block: a1, excited: true}
   - {kind: excitation, estimator: adaptive, block: a6_a7, excited: false}
   - {kind: excitation, estimator: rls, block: a2_a3, excited: false}
+  # The damping columns remove most of the roll/pitch bias (a3 17.9 % -> 2.7 %, a5 13.8 % -> 5.3 % with batch LS)
+  # but not the yaw bias, which the rotor drag's hub-velocity moment causes (docs/scenarios.md).
+  - {kind: converges, estimator: batch_ls_damping, param: a3, tolerance_percent: 5, by_s: 12}
+  - {kind: converges, estimator: batch_ls_damping, param: a5, tolerance_percent: 8, by_s: 12}
+  - {kind: converges, estimator: batch_ls_damping, param: a2, tolerance_percent: 1, by_s: 12}
+  - {kind: biased, estimator: batch_ls_damping, param: a6, min_percent: 10}

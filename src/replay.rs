@@ -314,6 +314,25 @@ pub fn replay(
                 reason: format!("{}: euler_rates needs the attitude, and the log is rotational-only", log.source),
             });
         }
+        for spec in specs {
+            let t = &spec.terms;
+            let needs = if t.trim.values().contains(&crate::scenario::TrimSpec::Thrust) {
+                Some(("terms.trim", "a thrust-proportional trim needs U1"))
+            } else if t.damping.values().contains(&crate::scenario::DampingSpec::Velocity) {
+                Some(("terms.damping", "a velocity damping column needs the attitude and velocity"))
+            } else if t.drag {
+                Some(("terms.drag", "the drag column needs the velocity"))
+            } else {
+                None
+            };
+            if let Some((field, why)) = needs {
+                return Err(ReplayError::Estimator {
+                    name: spec.name.clone(),
+                    field: field.into(),
+                    reason: format!("{}: {why}, and the log is rotational-only (U1 = 0, no velocity)", log.source),
+                });
+            }
+        }
         warnings.push(format!(
             "{}: rotational-only log (no attitude or velocity columns): the translational block {{a1}} was skipped \
              (fed U1 = 0, so a1 stays at its initial estimate and is never excited); a2…a7 are estimated",

@@ -716,3 +716,80 @@ fn issue_15_a_huge_log_is_refused_before_reading() {
     assert!(text(&out.stderr).contains("at most 1073741824 are read"), "{}", text(&out.stderr));
     std::fs::remove_file(&log).unwrap();
 }
+
+/// Issue 17 deliverable 5 on the shipped real flight: with the motor lag in the vehicle file (τ_m = 50 ms, fitted
+/// from this flight, docs/real-flights.md) and a 3 Hz band-limited regression, batch least squares puts a2 and a4 —
+/// l/Jx, l/Jy — inside the published range (Förster 2015 ± the spread to the source's own fit, from the vehicle
+/// file), on both axes; the paper's model without the lag stays far below it. A thrust-proportional trim is refused
+/// on a rotational-only log (U1 is not known there).
+#[test]
+fn the_real_crazyflie_flight_identifies_roll_and_pitch_inertia_with_the_band_limited_model() {
+    let dir = temp_dir("real-crazyflie-terms");
+    let vehicle_text = std::fs::read_to_string(fixture("vehicle.yaml")).unwrap();
+    assert!(vehicle_text.contains("motor_time_constant_s: 0.0"));
+    let vehicle_path = dir.join("vehicle-50ms.yaml");
+    std::fs::write(&vehicle_path, vehicle_text.replace("motor_time_constant_s: 0.0", "motor_time_constant_s: 0.05"))
+        .unwrap();
+    let vehicle = quadest::vehicle_file::VehicleFile::from_file(&fixture("vehicle.yaml")).unwrap();
+    let (known, uncertainty) = vehicle.known_parameters().unwrap();
+    let estimators_path = dir.join("estimators.yaml");
+    std::fs::write(
+        &estimators_path,
+        "name: terms\nphysics: {gravity_m_s2: 9.81}\nestimators:\n\
+         - {name: ls, rate_hz: 1010, law: {kind: batch_ls}}\n\
+         - {name: ls_band, rate_hz: 1010, law: {kind: batch_ls}, terms: {band: {high_pass_hz: 3}}}\n\
+         - {name: ls_damping, rate_hz: 1010, law: {kind: batch_ls}, terms: {trim: constant, damping: rate}}\n",
+    )
+    .unwrap();
+    let file = replay::load_estimators(&estimators_path).unwrap();
+    let final_estimates = |vehicle: &Path| {
+        let out = dir.join("flight.csv");
+        let o = quadest(&[
+            "import",
+            "crazyflie",
+            fixture("log15-72s-86s.usd").to_str().unwrap(),
+            "--vehicle",
+            vehicle.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        let log = flightlog::read_csv(&out, &ReadOptions::default()).unwrap();
+        let result = replay::replay(&log, &file.estimators, 9.81).unwrap();
+        result.estimators.iter().map(|r| (r.name.clone(), r.history.last().unwrap().estimate)).collect::<Vec<_>>()
+    };
+    let inside = |i: usize, v: f64| (v - known[i]).abs() <= uncertainty[i];
+    let lagged = final_estimates(&vehicle_path);
+    let band = &lagged.iter().find(|(n, _)| n == "ls_band").unwrap().1;
+    for i in [1, 3] {
+        assert!(inside(i, band[i]), "band-limited a{}: {} vs {} ± {}", i + 1, band[i], known[i], uncertainty[i]);
+    }
+    // Every model inside the range once the lag is modelled; the terms each move the estimate (reported in docs).
+    for (name, z) in &lagged {
+        assert!(inside(1, z[1]) && inside(3, z[3]), "{name}: a2 {} a4 {}", z[1], z[3]);
+    }
+    let plain = &lagged.iter().find(|(n, _)| n == "ls").unwrap().1;
+    let damped = &lagged.iter().find(|(n, _)| n == "ls_damping").unwrap().1;
+    assert!(
+        (damped[1] / plain[1] - 1.0).abs() > 0.05,
+        "the damping column must change a2: {} vs {}",
+        damped[1],
+        plain[1]
+    );
+    // Without the motor lag no term rescues the paper's model: a2 stays several times below l/Jx.
+    for (name, z) in final_estimates(&fixture("vehicle.yaml")) {
+        assert!(z[1] < known[1] - uncertainty[1], "{name} without the lag: a2 {}", z[1]);
+    }
+
+    let bad = dir.join("bad.yaml");
+    std::fs::write(
+        &bad,
+        "name: bad\nphysics: {gravity_m_s2: 9.81}\nestimators:\n\
+         - {name: u1trim, rate_hz: 1010, law: {kind: batch_ls}, terms: {trim: thrust}}\n",
+    )
+    .unwrap();
+    let log = flightlog::read_csv(&dir.join("flight.csv"), &ReadOptions::default()).unwrap();
+    let file = replay::load_estimators(&bad).unwrap();
+    let err = replay::replay(&log, &file.estimators, 9.81).unwrap_err().to_string();
+    assert!(err.contains("terms.trim") && err.contains("rotational-only"), "{err}");
+}

@@ -11,7 +11,10 @@ mod in_the_loop;
 pub mod limits;
 pub mod yaml_guard;
 
-pub use estimators::{AttitudeSource, EstimatorSpec, GainSpec, InputSource, LawSpec, RegressorSpec, TranslationalSpec};
+pub use estimators::{
+    AttitudeSource, BandSpec, DampingSpec, EstimatorSpec, GainSpec, InputSource, LawSpec, PerAxis, RegressorSpec,
+    TermsSpec, TranslationalSpec, TrimSpec,
+};
 pub use expect::{BlockName, Expectation, ParamName};
 
 use std::path::Path;
