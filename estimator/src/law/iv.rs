@@ -2,7 +2,7 @@
 //!
 //! With noise in the regressor (closed-loop commands that carry sensor noise, gyro noise in the rate products)
 //! least squares solves E\[φφᵀ\] Z = E\[φ x\], in which the noise adds its own variance to E\[φφᵀ\] and biases Ẑ
-//! toward zero (errors in variables; `estimator/tests/errors_in_variables.rs`). IV replaces φ by an instrument ζ
+//! toward zero (errors in variables; `estimator/tests/it/errors_in_variables.rs`). IV replaces φ by an instrument ζ
 //! in the normal equations,
 //!
 //! ```text

@@ -5,9 +5,7 @@
 //!
 //! Without excitation of a block, its estimate does not move, for every law, and the monitor says so.
 
-mod common;
-
-use common::{History, NO_YAW, RICH, discrete, run, table1};
+use crate::common::{History, NO_YAW, RICH, discrete, run, table1};
 use quadest_estimator::{
     AdaptiveConfig, BlockId, EstimationLaw, EstimatorConfig, Gain, LawConfig, LawKind, Parameters,
 };
@@ -142,7 +140,7 @@ fn unexcited_block_does_not_move_and_the_monitor_says_so() {
 ///   telescoping sum of the differences makes much smaller — see docs/paper-notes.md §10.)
 #[test]
 fn the_verdict_agrees_with_a_consistent_law_both_ways() {
-    use common::Rng;
+    use crate::common::Rng;
     use quadest_estimator::{RlsConfig, Sample};
     let truth = table1();
     let dt = 0.005;

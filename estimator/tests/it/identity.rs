@@ -2,13 +2,11 @@
 //! on noise-free data, in discrete time, from the very first regression on.
 //!
 //! The data satisfy the discrete model exactly (backward differences of velocity and rates equal Y_n·Z, see
-//! `common::discrete`); the identity must then survive every consistent filter discretisation, both filter
+//! `crate::common::discrete`); the identity must then survive every consistent filter discretisation, both filter
 //! starts, every translational source and row choice, and both vehicles (Table 1 with a7 = 0, and an asymmetric
 //! inertia with a7 ≠ 0).
 
-mod common;
-
-use common::{History, RICH, asymmetric, discrete, run, table1};
+use crate::common::{History, RICH, asymmetric, discrete, run, table1};
 use quadest_estimator::{
     EstimationLaw, EstimatorConfig, FilterConfig, FilterDiscretisation, FilterInitialisation, Parameters,
     RegressorConfig, TranslationalRows, TranslationalSource,

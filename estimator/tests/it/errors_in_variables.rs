@@ -10,9 +10,7 @@
 //! tolerances are ≈ 5 standard deviations of the finite-sample fluctuation, computed in each test from the
 //! sample count.
 
-mod common;
-
-use common::{History, RICH, Rng, discrete, run, table1};
+use crate::common::{History, RICH, Rng, discrete, run, table1};
 use nalgebra::{Matrix2, Vector2};
 use quadest_estimator::law::BatchLsLaw;
 use quadest_estimator::{

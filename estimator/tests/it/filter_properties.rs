@@ -6,8 +6,6 @@
 //!    filtered y (X = Y·Z), from the first filtered sample on.
 //! 3. The whole estimator: on data satisfying the discrete model, W(Z) = P·Z − Q = 0 for random Z, dt and k.
 
-mod common;
-
 use nalgebra::Vector1;
 use proptest::prelude::*;
 use quadest_estimator::filter::{DiscreteFilter, FilteredDerivative, LowPass};
@@ -87,8 +85,8 @@ proptest! {
         k in 2e-4f64..0.01,
         zoh in any::<bool>(),
     ) {
-        let truth = common::parameters(mass, arm, jx, jy, jz);
-        let samples = common::discrete(&truth, dt, 300, &common::RICH, common::History::Moving);
+        let truth = crate::common::parameters(mass, arm, jx, jy, jz);
+        let samples = crate::common::discrete(&truth, dt, 300, &crate::common::RICH, crate::common::History::Moving);
         let discretisation =
             if zoh { FilterDiscretisation::ZohConsistent } else { FilterDiscretisation::BackwardEuler };
         let config = EstimatorConfig {

@@ -3,9 +3,7 @@
 //! coefficients never); the accelerometer row f_z = a1·U1 and the paper's x-only row recover a1, the x-only row
 //! with far less excitation.
 
-mod common;
-
-use common::{History, Profile, RICH, discrete, max_relative_error, run, table1};
+use crate::common::{History, Profile, RICH, discrete, max_relative_error, run, table1};
 use nalgebra::Vector3;
 use quadest_estimator::{
     BatchLsConfig, EstimatorConfig, LawConfig, Parameters, RegressorConfig, RegressorForm, TranslationalRows,

@@ -2,9 +2,7 @@
 //! the consistent forms recover the true parameters; the pairing that biases the estimate by
 //! (dt/k)/(1 − e^(−dt/k)) ≈ ×5 and explicit Euler with dt/k > 2 are refused with a clear error.
 
-mod common;
-
-use common::{History, RICH, RICH_INPUTS, continuous, discrete, max_relative_error, run, table1};
+use crate::common::{History, RICH, RICH_INPUTS, continuous, discrete, max_relative_error, run, table1};
 use quadest_estimator::law::batch_least_squares;
 use quadest_estimator::{
     AdaptiveConfig, BatchLsConfig, ConfigError, Estimator, EstimatorConfig, FilterConfig, FilterDiscretisation, Gain,

@@ -3,9 +3,7 @@
 //! parameter error is monotone non-increasing; RLS with λ = 1 equals batch least squares; the RLS covariance
 //! stays bounded without excitation; bounds hold at every step.
 
-mod common;
-
-use common::{History, NO_YAW, RICH, discrete, max_relative_error, run, table1};
+use crate::common::{History, NO_YAW, RICH, discrete, max_relative_error, run, table1};
 use quadest_estimator::{
     BatchLsConfig, BlockId, ConfigError, DremConfig, EstimationLaw, Estimator, EstimatorConfig, FiniteTimeConfig, Gain,
     LawConfig, LawKind, ParameterBounds, RlsConfig,
@@ -233,7 +231,7 @@ fn model_terms_remove_the_bias_of_trim_and_damping() {
     let truth = table1();
     let trim = nalgebra::Vector3::new(0.8, -0.5, 0.3);
     let damping = nalgebra::Vector3::new(1.5, 1.2, 0.6);
-    let samples = common::discrete_with_terms(&truth, 0.005, 4000, &RICH, History::Moving, &trim, &damping);
+    let samples = crate::common::discrete_with_terms(&truth, 0.005, 4000, &RICH, History::Moving, &trim, &damping);
     let base = EstimatorConfig {
         sample_period_s: 0.005,
         law: LawConfig::BatchLs(BatchLsConfig::default()),
