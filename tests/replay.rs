@@ -716,3 +716,166 @@ fn issue_15_a_huge_log_is_refused_before_reading() {
     assert!(text(&out.stderr).contains("at most 1073741824 are read"), "{}", text(&out.stderr));
     std::fs::remove_file(&log).unwrap();
 }
+
+fn px4_fixture(file: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/px4-ulog").join(file)
+}
+
+fn import_px4(test: &str, log: &Path, vehicle: &Path) -> (Output, PathBuf) {
+    let out = temp_dir(test).join("flight.csv");
+    let o = quadest(&[
+        "import",
+        "px4",
+        log.to_str().unwrap(),
+        "--vehicle",
+        vehicle.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    (o, out)
+}
+
+/// Pearson correlation of two equally long series.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ma, mb) = (mean(a), mean(b));
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
+/// pyulog's PX4 SITL flight (jMAVSim quadrotor: take-off to 2.5 m, RTL, landing; tests/fixtures/px4-ulog/README.md)
+/// imports, with physical sanity checks on what the importer made of it, and replays.
+/// - Counts: `vehicle_angular_velocity` has 1558 samples from 1710773350.354 s; `vehicle_attitude` starts 80 ms
+///   later (.434 s), so the 7 gyro samples before it are dropped: 1551 rows, .434 … 381.434 s (31.0 s), exact.
+/// - Gyro against attitude: over 0.1 s windows the rotation vector 2·vec(q_i⁻¹ q_{i+5}) and the integrated gyro
+///   correlate at 0.82 (roll), 0.85 (pitch) here; a sign or axis error in FRD → FLU would make that ≤ −0.8 or ≈ 0.
+///   Threshold 0.7. Yaw is not checked: the estimator's heading steps (magnetometer fusion) are larger than the
+///   yaw the gyro sees in this flight (correlation ≈ 0).
+/// - Specific force: the accelerometer (−g on FRD z at rest) must read +g on FLU z; the mean over the 10 s on the
+///   ground (motors off) within 1 % of 9.81, and over the airborne rows (U1 > 0.6 m g) within 2 % (9.735 here: the
+///   flight climbs and descends at ≤ 1 m/s, drag is 0.01 N/(m/s)).
+/// - Rotor model: mean U1 while airborne within 10 % of m·g = 7.85 N (7.40 here, 5.7 % low; docs/real-flights.md).
+#[test]
+fn the_px4_sitl_ulog_imports_with_physically_sane_channels_and_replays() {
+    let (o, out) =
+        import_px4("px4-sitl", &px4_fixture("sitl-jmavsim-iris-takeoff-rtl.ulg"), &px4_fixture("vehicle.yaml"));
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("1551 samples on the gyro clock (vehicle_angular_velocity"), "{stdout}");
+    assert!(stdout.contains("dropped 7 gyro samples"), "{stdout}");
+    assert!(stdout.contains("actuator_motors.control[0]"), "{stdout}");
+
+    let log = flightlog::read_csv(&out, &ReadOptions::default()).unwrap();
+    assert!(!log.columns.rotational_only && log.columns.accel);
+    let r = &log.records;
+    assert_eq!(r.len(), 1551);
+    assert!((r[0].time_s - 1_710_773_350.434).abs() < 1e-6 && (r[1550].time_s - 1_710_773_381.434).abs() < 1e-6);
+
+    let window = 5;
+    let (mut att, mut gyro) = (vec![Vec::new(); 3], vec![Vec::new(); 3]);
+    for i in (0..r.len() - window).step_by(window) {
+        let d = r[i].world_from_body.inverse() * r[i + window].world_from_body;
+        let d = if d.w < 0.0 { -d.into_inner() } else { d.into_inner() };
+        let mut integral = [0.0; 3];
+        for j in i..i + window {
+            let dt = r[j + 1].time_s - r[j].time_s;
+            for k in 0..3 {
+                integral[k] += 0.5 * (r[j].body_rates_rad_s[k] + r[j + 1].body_rates_rad_s[k]) * dt;
+            }
+        }
+        for k in 0..3 {
+            att[k].push(2.0 * d.imag()[k]);
+            gyro[k].push(integral[k]);
+        }
+    }
+    for k in 0..2 {
+        let c = correlation(&att[k], &gyro[k]);
+        assert!(c > 0.7, "axis {k}: gyro against attitude derivative correlates at {c}");
+    }
+
+    let (m, g) = (0.8, 9.81);
+    let mean = |rows: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<f64> = rows.collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let t0 = r[0].time_s;
+    let ground_az = mean(&mut r.iter().filter(|x| x.time_s < t0 + 10.0).map(|x| x.specific_force_body_m_s2.unwrap().z));
+    assert!((ground_az / g - 1.0).abs() < 0.01, "at rest the FLU accelerometer reads +g: {ground_az}");
+    let airborne = || r.iter().filter(|x| x.inputs.u1_n > 0.6 * m * g);
+    assert!(airborne().count() > 400, "the flight has ≈ 10 s airborne");
+    let air_az = mean(&mut airborne().map(|x| x.specific_force_body_m_s2.unwrap().z));
+    assert!((air_az / g - 1.0).abs() < 0.02, "airborne mean specific force {air_az}");
+    let air_u1 = mean(&mut airborne().map(|x| x.inputs.u1_n));
+    assert!((air_u1 / (m * g) - 1.0).abs() < 0.10, "airborne mean U1 {air_u1} N against m g");
+
+    let o = quadest(&["replay", out.to_str().unwrap(), "--scenario", px4_fixture("estimators.yaml").to_str().unwrap(), "--no-record"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("1551 samples"), "{}", text(&o.stdout));
+}
+
+/// pyulog's older real-hardware log (Pixracer-class FMUv4-PRO, generic quad X airframe 4001, disarmed on a bench,
+/// with appended data sections): no `vehicle_angular_velocity` (the gyro comes from `sensor_combined.gyro_rad`), no
+/// `actuator_motors` (PWM from `actuator_outputs` instance 0 of two), no `esc_status`.
+#[test]
+fn an_older_real_ulog_falls_back_to_sensor_combined_and_a_missing_topic_is_named() {
+    let log = px4_fixture("fmuv4pro-bench-disarmed.ulg");
+    let dir = temp_dir("px4-bench");
+    let pwm_vehicle = dir.join("pwm.yaml");
+    let vehicle = std::fs::read_to_string(px4_fixture("vehicle.yaml")).unwrap();
+    std::fs::write(&pwm_vehicle, vehicle.replace("command_max: 1.0", "command_min: 1000\n  command_max: 2000")).unwrap();
+    let (o, out) = import_px4("px4-bench", &log, &pwm_vehicle);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("sensor_combined.gyro_rad[0]") && stdout.contains("actuator_outputs.output[0]"), "{stdout}");
+    let flight = flightlog::read_csv(&out, &ReadOptions::default()).unwrap();
+    // At rest: the FLU accelerometer reads +g within 2 % (9.92 here: an uncalibrated bench board), every input 0
+    // (900 µs is below command_min).
+    let n = flight.records.len() as f64;
+    let az = flight.records.iter().map(|x| x.specific_force_body_m_s2.unwrap().z).sum::<f64>() / n;
+    assert!((az / 9.81 - 1.0).abs() < 0.02, "{az}");
+    assert!(flight.records.iter().all(|x| x.inputs.u1_n == 0.0));
+
+    let speed_vehicle = dir.join("rpm.yaml");
+    std::fs::write(
+        &speed_vehicle,
+        vehicle.replace(
+            "  kind: command_curve\n  command_max: 1.0\n  thrust_coefficients_n: [0.0, 4.0]  # thrust = 4.0 N * command\n  torque_to_thrust_m: 0.0125         # 0.05 N m / 4.0 N",
+            "  kind: rotor_speed\n  thrust_coefficient_n_per_rad2_s2: 1.0e-5\n  torque_coefficient_nm_per_rad2_s2: 1.0e-7",
+        ),
+    )
+    .unwrap();
+    let (o, out) = import_px4("px4-bench-rpm", &log, &speed_vehicle);
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(log.to_str().unwrap()) && stderr.contains("topic `esc_status`"), "{stderr}");
+    assert!(!out.exists());
+}
+
+/// The real ULog cut at offsets inside the header, a definition, a parameter, a data message and near the end, and
+/// with one byte flipped in the header (magic, version) or in a format definition: exit 2, the message names the
+/// file and the byte offset of the record at fault, nothing is written.
+#[test]
+fn a_truncated_or_flipped_real_ulog_is_refused_with_the_byte_offset() {
+    let bytes = std::fs::read(px4_fixture("sitl-jmavsim-iris-takeoff-rtl.ulg")).unwrap();
+    for (cut, needle) in [
+        (10, "byte 10: the file ends inside the 16-byte ULog header"),
+        (16, "byte 16: the log ends before its first data message"),
+        (3000, "byte 2944: the file ends inside a message (type 'F', 288 bytes, 56 present"),
+        (50_000, "byte 49992: the file ends inside a message (type 'P'"),
+        (800_000, "byte 799919: the file ends inside a message (type 'D'"),
+        (1_563_000, "byte 1562971: the file ends inside a message"),
+    ] {
+        import_refused(&format!("ulog-cut-{cut}"), "px4", &bytes[..cut], &[], &[needle]);
+    }
+    for (at, needle) in [
+        (3, "byte 3: not a ULog file"),
+        (7, "byte 7: unknown ULog version 254"),
+        (425, "byte 417: message of type 'F' (219 bytes) refused: format message is not a string"),
+    ] {
+        let mut flipped = bytes.clone();
+        flipped[at] ^= 0xff;
+        import_refused(&format!("ulog-flip-{at}"), "px4", &flipped, &[], &[needle]);
+    }
+}

@@ -14,12 +14,56 @@
 //! becomes +g on z (FLU).
 
 use px4_ulog::full_parser::{Completeness, MultiId, SomeVec, read_file};
+use px4_ulog::stream_parser::LogParser;
 
 use super::{Channels, ImportError, Imported, Series, assemble, frd_to_flu, ned_frd_to_enu_flu, ned_to_enu};
 use crate::vehicle_file::{RotorModelSpec, VehicleFile};
 
 /// The first 7 bytes of every ULog file.
 const ULOG_MAGIC: [u8; 7] = [0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35];
+
+/// The ULog header: magic (7 bytes), version (1 byte), start time [µs] (8 bytes).
+const ULOG_HEADER_BYTES: usize = 16;
+
+/// Where a ULog that the parser refused goes wrong: walks the record framing (u16 payload size, u8 type, payload)
+/// after the 16-byte header and feeds one record at a time to a fresh parser, so the first record the parser
+/// rejects, or the one the end of the file cuts, is named with its byte offset. `None` when every record parses
+/// (the failure is then not tied to one record).
+fn locate_failure(bytes: &[u8]) -> Option<String> {
+    let mut parser = LogParser::default();
+    let header = bytes.get(..ULOG_HEADER_BYTES)?;
+    if let Err(e) = parser.consume_bytes(header) {
+        return Some(format!("byte 0: the ULog header is refused: {}", e.description));
+    }
+    let mut offset = ULOG_HEADER_BYTES;
+    while offset < bytes.len() {
+        let Some(&[lo, hi, kind]) = bytes.get(offset..offset + 3) else {
+            return Some(format!(
+                "byte {offset}: the file ends inside a message header ({} of 3 bytes; truncated log)",
+                bytes.len() - offset
+            ));
+        };
+        let end = offset + 3 + usize::from(u16::from_le_bytes([lo, hi]));
+        let shown_kind = if kind.is_ascii_graphic() { format!("'{}'", char::from(kind)) } else { format!("0x{kind:02x}") };
+        let Some(record) = bytes.get(offset..end) else {
+            return Some(format!(
+                "byte {offset}: the file ends inside a message (type {shown_kind}, {} bytes, {} present; truncated log: \
+                 power loss or SD card pulled?)",
+                end - offset,
+                bytes.len() - offset
+            ));
+        };
+        if let Err(e) = parser.consume_bytes(record) {
+            return Some(format!(
+                "byte {offset}: message of type {shown_kind} ({} bytes) refused: {}",
+                end - offset,
+                e.description
+            ));
+        }
+        offset = end;
+    }
+    None
+}
 
 type Topic = std::collections::HashMap<String, SomeVec>;
 
@@ -119,36 +163,72 @@ pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported,
         return Err(ImportError::TooLarge { path: shown, bytes });
     }
     let corrupt = |position: String, message: String| ImportError::Corrupt { path: shown.clone(), position, message };
-    let mut magic = [0_u8; 7];
-    let head = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read(&mut f, &mut magic))
+    let mut header = [0_u8; ULOG_HEADER_BYTES];
+    let got = std::fs::File::open(path)
+        .and_then(|mut f| {
+            let mut n = 0;
+            while n < header.len() {
+                match std::io::Read::read(&mut f, &mut header[n..])? {
+                    0 => break,
+                    k => n += k,
+                }
+            }
+            Ok(n)
+        })
         .map_err(|source| ImportError::Read { path: shown.clone(), source })?;
-    if head < magic.len() || magic != ULOG_MAGIC {
+    if let Some(i) = (0..ULOG_MAGIC.len()).find(|&i| i >= got || header[i] != ULOG_MAGIC[i]) {
         return Err(corrupt(
-            "byte 0".into(),
+            format!("byte {i}"),
             "not a ULog file (no ULog magic `ULog\\x01\\x12\\x35` at the start)".into(),
         ));
     }
+    if got < ULOG_HEADER_BYTES {
+        return Err(corrupt(
+            format!("byte {got}"),
+            format!("the file ends inside the {ULOG_HEADER_BYTES}-byte ULog header (truncated log)"),
+        ));
+    }
+    // The version byte follows the magic; ULog defines versions 0 and 1.
+    if header[7] > 1 {
+        return Err(corrupt("byte 7".into(), format!("unknown ULog version {} (versions 0 and 1 exist)", header[7])));
+    }
+    // Say which record a refused file fails at (a second pass, only on failure); the located message carries the
+    // parser's own reason, so `message` is only used when no single record is to blame.
+    let locate = |fallback: String, message: String| -> ImportError {
+        match std::fs::read(path).ok().as_deref().and_then(locate_failure) {
+            Some(located) => match located.split_once(": ") {
+                Some((position, what)) => corrupt(position.to_owned(), what.to_owned()),
+                None => corrupt(fallback, message),
+            },
+            None => corrupt(fallback, message),
+        }
+    };
     // The parser panics on some hostile inputs rather than returning an error: contain that to an error.
     let parsed = std::panic::catch_unwind(|| read_file(&shown))
-        .map_err(|_| corrupt("byte 0".into(), "the ULog parser gave up on this file (not a ULog, or corrupt)".into()))?
+        .map_err(|_| locate("byte 0".into(), "the ULog parser gave up on this file (not a ULog, or corrupt)".into()))?
         .map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound | std::io::ErrorKind::PermissionDenied => {
                 ImportError::Read { path: shown.clone(), source: e }
             }
-            _ => corrupt("byte 0".into(), format!("not a readable ULog: {e}")),
+            _ => locate("byte 0".into(), format!("not a readable ULog: {e}")),
         })?;
     match &parsed.completeness {
         Completeness::Complete => {}
         Completeness::Truncated => {
-            return Err(corrupt(
+            return Err(locate(
                 format!("byte {bytes}"),
                 "the file ends inside a message (truncated log: power loss or SD card pulled?)".into(),
             ));
         }
         Completeness::MalformedRecord(what) => {
-            return Err(corrupt("data section".into(), format!("malformed record: {what}")));
+            return Err(locate("data section".into(), format!("malformed record: {what}")));
         }
+    }
+    if parsed.messages.is_empty() {
+        return Err(corrupt(
+            format!("byte {bytes}"),
+            "the log ends before its first data message (no topic was logged; truncated log?)".into(),
+        ));
     }
     let log = Log { path: &shown, messages: &parsed.messages };
 
