@@ -810,7 +810,13 @@ fn the_px4_sitl_ulog_imports_with_physically_sane_channels_and_replays() {
     let air_u1 = mean(&mut airborne().map(|x| x.inputs.u1_n));
     assert!((air_u1 / (m * g) - 1.0).abs() < 0.10, "airborne mean U1 {air_u1} N against m g");
 
-    let o = quadest(&["replay", out.to_str().unwrap(), "--scenario", px4_fixture("estimators.yaml").to_str().unwrap(), "--no-record"]);
+    let o = quadest(&[
+        "replay",
+        out.to_str().unwrap(),
+        "--scenario",
+        px4_fixture("estimators.yaml").to_str().unwrap(),
+        "--no-record",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(text(&o.stdout).contains("1551 samples"), "{}", text(&o.stdout));
 }
@@ -824,11 +830,15 @@ fn an_older_real_ulog_falls_back_to_sensor_combined_and_a_missing_topic_is_named
     let dir = temp_dir("px4-bench");
     let pwm_vehicle = dir.join("pwm.yaml");
     let vehicle = std::fs::read_to_string(px4_fixture("vehicle.yaml")).unwrap();
-    std::fs::write(&pwm_vehicle, vehicle.replace("command_max: 1.0", "command_min: 1000\n  command_max: 2000")).unwrap();
+    std::fs::write(&pwm_vehicle, vehicle.replace("command_max: 1.0", "command_min: 1000\n  command_max: 2000"))
+        .unwrap();
     let (o, out) = import_px4("px4-bench", &log, &pwm_vehicle);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let stdout = text(&o.stdout);
-    assert!(stdout.contains("sensor_combined.gyro_rad[0]") && stdout.contains("actuator_outputs.output[0]"), "{stdout}");
+    assert!(
+        stdout.contains("sensor_combined.gyro_rad[0]") && stdout.contains("actuator_outputs.output[0]"),
+        "{stdout}"
+    );
     let flight = flightlog::read_csv(&out, &ReadOptions::default()).unwrap();
     // At rest: the FLU accelerometer reads +g within 2 % (9.92 here: an uncalibrated bench board), every input 0
     // (900 µs is below command_min).
@@ -877,5 +887,79 @@ fn a_truncated_or_flipped_real_ulog_is_refused_with_the_byte_offset() {
         let mut flipped = bytes.clone();
         flipped[at] ^= 0xff;
         import_refused(&format!("ulog-flip-{at}"), "px4", &flipped, &[], &[needle]);
+    }
+}
+
+/// The Crazyflie attitude/velocity path: a simulated flight exported as a microSD log (format version 2, one event
+/// with `gyro.*` [deg/s], `acc.*` [g], `stateEstimate.qw/qx/qy/qz`, `stateEstimate.vx/vy/vz` [m/s] and `rpm.m1…m4`
+/// from an inverse mixer, all `f` floats; FLU body, z-up world as the Crazyflie logs them) imports back to the
+/// original with the translational block present. Tolerances are the format's quantisation: timestamps in whole µs
+/// (≤ 0.5 µs), values as f32 (relative 2⁻²⁴ ≈ 6e-8 each, taken as 1e-6 relative with a 1e-6 floor after the
+/// deg/s and g factors; quaternion components → ≤ 1e-6 rad; inputs from f32 rpm → ≤ 1e-6 · U1).
+#[test]
+fn a_simulated_flight_exported_as_a_crazyflie_usd_log_with_state_estimate_imports_back() {
+    let original = flightlog::read_csv(&example("paper-200hz.csv"), &ReadOptions::default()).unwrap();
+    let vehicle_yaml = "name: sim-x\narm_length_m: 0.25\nrotors:\n  - {position_body_m: [0.25, -0.25, 0], spin: ccw}\n  - {position_body_m: [-0.25, -0.25, 0], spin: cw}\n  - {position_body_m: [-0.25, 0.25, 0], spin: ccw}\n  - {position_body_m: [0.25, 0.25, 0], spin: cw}\nrotor_model: {kind: rotor_speed, thrust_coefficient_n_per_rad2_s2: 1.0e-5, torque_coefficient_nm_per_rad2_s2: 1.0e-7}\n";
+    let vehicle = quadest::vehicle_file::VehicleFile::from_yaml(vehicle_yaml, "sim-x").unwrap();
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut kept = Vec::new();
+    let mut records = Vec::new();
+    for r in &original.records {
+        let Some(rad_s) = quadest::import::mapped_csv::rotor_speeds_for(&vehicle, &r.inputs) else { continue };
+        kept.push(r.clone());
+        let (g, q, v, a) = (
+            r.body_rates_rad_s * deg,
+            r.world_from_body,
+            r.velocity_world_m_s,
+            r.specific_force_body_m_s2.unwrap() / 9.80665,
+        );
+        let values: Vec<f32> = [g.x, g.y, g.z, a.x, a.y, a.z, q.w, q.i, q.j, q.k, v.x, v.y, v.z]
+            .into_iter()
+            .chain(rad_s.iter().map(|w| w * 60.0 / (2.0 * std::f64::consts::PI)))
+            .map(|x| x as f32)
+            .collect();
+        records.push(((r.time_s * 1e6).round() as u64, values));
+    }
+    assert!(kept.len() * 100 >= original.records.len() * 95);
+    let names = [
+        "gyro.x",
+        "gyro.y",
+        "gyro.z",
+        "acc.x",
+        "acc.y",
+        "acc.z",
+        "stateEstimate.qw",
+        "stateEstimate.qx",
+        "stateEstimate.qy",
+        "stateEstimate.qz",
+        "stateEstimate.vx",
+        "stateEstimate.vy",
+        "stateEstimate.vz",
+        "rpm.m1",
+        "rpm.m2",
+        "rpm.m3",
+        "rpm.m4",
+    ];
+    let dir = temp_dir("round-trip-usd");
+    std::fs::write(dir.join("flight.usd"), quadest::import::crazyflie::encode_usd("fixedFrequency", &names, &records))
+        .unwrap();
+    let imported = quadest::import::crazyflie::import(&dir.join("flight.usd"), &vehicle).unwrap();
+    let back = &imported.log.records;
+    assert!(!imported.log.columns.rotational_only && imported.log.columns.accel);
+    assert_eq!(back.len(), kept.len());
+    let near = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs()).max(1.0);
+    for (b, o) in back.iter().zip(&kept) {
+        assert!((b.time_s - o.time_s).abs() <= 0.5e-6 + 1e-9, "{} vs {}", b.time_s, o.time_s);
+        for k in 0..3 {
+            assert!(near(b.body_rates_rad_s[k], o.body_rates_rad_s[k]), "t {}: gyro {k}", o.time_s);
+            assert!(near(b.velocity_world_m_s[k], o.velocity_world_m_s[k]), "t {}: velocity {k}", o.time_s);
+            let (ba, oa) = (b.specific_force_body_m_s2.unwrap(), o.specific_force_body_m_s2.unwrap());
+            assert!(near(ba[k], oa[k]), "t {}: accel {k}", o.time_s);
+        }
+        assert!(b.world_from_body.angle_to(&o.world_from_body) < 1e-6, "t {}", o.time_s);
+        let (bu, ou) = (b.inputs, o.inputs);
+        for (x, y) in [(bu.u1_n, ou.u1_n), (bu.u2_n, ou.u2_n), (bu.u3_n, ou.u3_n), (bu.u4_n_m, ou.u4_n_m)] {
+            assert!((x - y).abs() <= 1e-6 * ou.u1_n, "t {}: {x} vs {y}", o.time_s);
+        }
     }
 }
