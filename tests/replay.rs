@@ -778,13 +778,9 @@ fn the_px4_sitl_ulog_imports_with_physically_sane_channels_and_replays() {
     for i in (0..r.len() - window).step_by(window) {
         let d = r[i].world_from_body.inverse() * r[i + window].world_from_body;
         let d = if d.w < 0.0 { -d.into_inner() } else { d.into_inner() };
-        let mut integral = [0.0; 3];
-        for j in i..i + window {
-            let dt = r[j + 1].time_s - r[j].time_s;
-            for k in 0..3 {
-                integral[k] += 0.5 * (r[j].body_rates_rad_s[k] + r[j + 1].body_rates_rad_s[k]) * dt;
-            }
-        }
+        let integral: nalgebra::Vector3<f64> = (i..i + window)
+            .map(|j| 0.5 * (r[j].body_rates_rad_s + r[j + 1].body_rates_rad_s) * (r[j + 1].time_s - r[j].time_s))
+            .sum();
         for k in 0..3 {
             att[k].push(2.0 * d.imag()[k]);
             gyro[k].push(integral[k]);
