@@ -44,7 +44,8 @@ fn locate_failure(bytes: &[u8]) -> Option<String> {
             ));
         };
         let end = offset + 3 + usize::from(u16::from_le_bytes([lo, hi]));
-        let shown_kind = if kind.is_ascii_graphic() { format!("'{}'", char::from(kind)) } else { format!("0x{kind:02x}") };
+        let shown_kind =
+            if kind.is_ascii_graphic() { format!("'{}'", char::from(kind)) } else { format!("0x{kind:02x}") };
         let Some(record) = bytes.get(offset..end) else {
             return Some(format!(
                 "byte {offset}: the file ends inside a message (type {shown_kind}, {} bytes, {} present; truncated log: \
@@ -153,8 +154,8 @@ impl Log<'_> {
 /// Imports a PX4 ULog with `vehicle`'s rotor model (see the module documentation).
 ///
 /// # Errors
-/// [`ImportError::Corrupt`] for a file the parser refuses, or one that is truncated or has a malformed record
-/// (naming what the parser says and the file size); [`ImportError::Missing`] naming a missing topic or field; as
+/// [`ImportError::Corrupt`] for a file without the ULog magic or version, or one the parser refuses, truncated or with a malformed record
+/// (naming the byte offset of the record at fault and the parser's reason); [`ImportError::Missing`] naming a missing topic or field; as
 /// [`assemble`].
 pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported, ImportError> {
     let shown = path.display().to_string();
