@@ -316,9 +316,9 @@ pub fn replay(
         }
         for spec in specs {
             let t = &spec.terms;
-            let needs = if t.trim.values().contains(&crate::scenario::TrimSpec::Thrust) {
+            let needs = if t.trim.values().contains(&quadest_estimator::Trim::Thrust) {
                 Some(("terms.trim", "a thrust-proportional trim needs U1"))
-            } else if t.damping.values().contains(&crate::scenario::DampingSpec::Velocity) {
+            } else if t.damping.values().contains(&quadest_estimator::Damping::Velocity) {
                 Some(("terms.damping", "a velocity damping column needs the attitude and velocity"))
             } else if t.drag {
                 Some(("terms.drag", "the drag column needs the velocity"))

@@ -284,7 +284,9 @@ fn issue_15_unknown_keys_on_field_less_kinds_are_refused() {
     assert_rejected(
         "batch-ls-extra",
         b"name: x\nduration_s: 5\nestimators:\n  - {name: b, law: {kind: batch_ls, gain: 5}}\n",
-        &["estimators[0].law.gain", "unknown field `gain`"],
+        // batch_ls has fields of its own now (the estimator crate's `BatchLsConfig`), so serde refuses the key, as
+        // for every other law: at the entry's position, naming the key and the law's fields.
+        &["estimators[0]", "unknown field `gain`, expected `min_conditioning`", ":4:"],
     );
     assert_rejected(
         "velocity-none-extra",

@@ -57,6 +57,9 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 
 /// The trim column of one rotational axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub enum Trim {
     /// No trim term. Default.
     #[default]
@@ -69,6 +72,9 @@ pub enum Trim {
 
 /// The damping column of one rotational axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub enum Damping {
     /// No damping term. Default.
     #[default]
@@ -82,11 +88,15 @@ pub enum Damping {
 
 /// Band-limited regression: the same first-order filters on every entry of every row.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct BandConfig {
     /// Corner of the first-order high-pass \[Hz\], > 0 and finite.
     pub high_pass_hz: f64,
     /// Corner of an optional first-order low-pass \[Hz\], > `high_pass_hz`; `None` (default) for none (the
     /// regressor's own filter 1/(k s + 1) already limits the band from above).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub low_pass_hz: Option<f64>,
 }
 

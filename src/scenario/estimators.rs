@@ -1,258 +1,12 @@
 //! The `estimators:` section: one entry per estimator, converted into a [`quadest_estimator::EstimatorConfig`].
 
 use quadest_estimator::{
-    AdaptiveConfig, BandConfig, BatchLsConfig, Damping, DremConfig, EstimatorConfig, ExcitationConfig,
-    ExcitationCriterion, FilterConfig, FilterDiscretisation, FilterInitialisation, FiniteTimeConfig, Gain,
-    GradientConfig, IvConfig, LawConfig, ModelTermsConfig, ParameterBounds, RegressorAlignment, RegressorConfig,
-    RegressorForm, RlsConfig, RotorLayout, RotorModel, RotorModelConfig, TranslationalRows, TranslationalSource, Trim,
+    BandConfig, Damping, EstimatorConfig, ExcitationConfig, ExcitationCriterion, FilterConfig, FilterDiscretisation,
+    FilterInitialisation, LawConfig, ModelTermsConfig, ParameterBounds, RegressorAlignment, RegressorConfig,
+    RegressorForm, RotorLayout, RotorModel, RotorModelConfig, TranslationalRows, TranslationalSource, Trim,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
-
-/// The learning gain: the paper's absolute Γ (`gain: 10` or seven values) or the scale-free
-/// `gain: {time_constant_s: 0.2}` (each block's gain follows online from its information, so the convergence time
-/// is τ on any vehicle; see docs/paper-notes.md §9).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(untagged)]
-pub enum GainSpec {
-    /// Γ = γ I (absolute).
-    Scalar(f64),
-    /// Γ = diag(γ1 … γ7) (absolute).
-    Diagonal([f64; 7]),
-    /// Scale-free: the convergence time constant of a well-conditioned block.
-    TimeConstant {
-        /// τ [s], > 0.
-        time_constant_s: f64,
-    },
-}
-
-impl From<&GainSpec> for Gain {
-    fn from(g: &GainSpec) -> Self {
-        match g {
-            GainSpec::Scalar(v) => Gain::Scalar(*v),
-            GainSpec::Diagonal(v) => Gain::Diagonal(*v),
-            GainSpec::TimeConstant { time_constant_s } => Gain::TimeConstant(*time_constant_s),
-        }
-    }
-}
-
-impl From<Gain> for GainSpec {
-    fn from(g: Gain) -> Self {
-        match g {
-            Gain::Scalar(v) => GainSpec::Scalar(v),
-            Gain::Diagonal(v) => GainSpec::Diagonal(v),
-            Gain::TimeConstant(t) => GainSpec::TimeConstant { time_constant_s: t },
-        }
-    }
-}
-
-// Defaults come from the estimator crate's `Default`s (the single source of the numbers).
-fn default_gain() -> GainSpec {
-    AdaptiveConfig::default().gain.into()
-}
-fn default_forgetting() -> f64 {
-    AdaptiveConfig::default().forgetting_per_s
-}
-fn default_gradient_gain() -> GainSpec {
-    GradientConfig::default().gain.into()
-}
-fn default_gradient_normalisation() -> f64 {
-    GradientConfig::default().normalisation
-}
-fn default_gradient_power_forgetting() -> f64 {
-    GradientConfig::default().power_forgetting_per_s
-}
-fn default_finite_time_gain() -> GainSpec {
-    FiniteTimeConfig::default().gain.into()
-}
-fn default_drem_gain() -> GainSpec {
-    DremConfig::default().gain.into()
-}
-
-/// The estimation law and its gains (`kind:` selects it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum LawSpec {
-    /// The paper's adaptive law (eq. 7, 9, 12): P' = −ℓP + YᵀY, Q' = −ℓQ + YᵀX, Ẑ' = −Γ(PẐ − Q).
-    Adaptive {
-        /// Γ (default `{time_constant_s: 0.2}`, scale-free; the paper's absolute Γ is `10`).
-        #[serde(default = "default_gain")]
-        gain: GainSpec,
-        /// ℓ [1/s] (default 1, the paper's).
-        #[serde(default = "default_forgetting")]
-        forgetting_per_s: f64,
-    },
-    /// Finite-time law Ẑ' = −Γ W/(‖W‖ + ε) (Na et al.).
-    FiniteTime {
-        /// Γ (default `{time_constant_s: 0.2}`, scale-free; or an absolute Γ, the speed far from the solution).
-        #[serde(default = "default_finite_time_gain")]
-        gain: GainSpec,
-        /// ℓ [1/s] (default 1).
-        #[serde(default = "default_forgetting")]
-        forgetting_per_s: f64,
-        /// Boundary layer ε of an absolute Γ [unit of W] (default 1e-3).
-        #[serde(default = "FiniteTimeSpecDefaults::boundary_layer")]
-        boundary_layer: f64,
-        /// Boundary layer of the scale-free gain, relative to the block's normalised Q [1] (default 0.1).
-        #[serde(default = "FiniteTimeSpecDefaults::relative_boundary_layer")]
-        relative_boundary_layer: f64,
-    },
-    /// Recursive least squares with exponential forgetting and bounded covariance.
-    Rls {
-        /// Forgetting rate ℓ [1/s], ≥ 0: each sample forgets by e^(−ℓ dt) (default 0.2, a 5 s memory).
-        #[serde(default = "RlsSpecDefaults::forgetting_per_s")]
-        forgetting_per_s: f64,
-        /// Start from the exact least-squares solution once a block is well conditioned (default true); false
-        /// starts from the prior `initial_covariance`.
-        #[serde(default = "RlsSpecDefaults::exact_initialisation")]
-        exact_initialisation: bool,
-        /// Conditioning det R/Π R_ii needed for the exact initialisation [1] (default 1e-3).
-        #[serde(default = "RlsSpecDefaults::min_conditioning")]
-        min_conditioning: f64,
-        /// Prior covariance c (C₀ = c I) [parameter²], used without exact initialisation (default 100).
-        #[serde(default = "RlsSpecDefaults::initial_covariance")]
-        initial_covariance: f64,
-        /// Scale-free wind-up bound G [1] (covariance relative to the flight's mean excitation; default 1e4;
-        /// null = none).
-        #[serde(default = "RlsSpecDefaults::max_relative_covariance")]
-        max_relative_covariance: Option<f64>,
-        /// Absolute bound on the covariance's eigenvalues [parameter²] (default null = none).
-        #[serde(default)]
-        max_covariance: Option<f64>,
-    },
-    /// Normalised gradient Ẑ' = Γ Yᵀ(X − YẐ)/(1 + ν‖Y‖²), or scale-free Γ = (mean column power)⁻¹/τ.
-    Gradient {
-        /// Γ (default `{time_constant_s: 0.2}`, scale-free; an absolute Γ uses ν).
-        #[serde(default = "default_gradient_gain")]
-        gain: GainSpec,
-        /// ν of an absolute Γ (default 1).
-        #[serde(default = "default_gradient_normalisation")]
-        normalisation: f64,
-        /// Forgetting rate of the mean column power of the scale-free gain [1/s] (default 1).
-        #[serde(default = "default_gradient_power_forgetting")]
-        power_forgetting_per_s: f64,
-    },
-    /// Dynamic regressor extension and mixing, per block.
-    Drem {
-        /// Γ (default 100).
-        #[serde(default = "default_drem_gain")]
-        gain: GainSpec,
-        /// ℓ [1/s] (default 1).
-        #[serde(default = "default_forgetting")]
-        forgetting_per_s: f64,
-    },
-    /// Least squares over the whole record so far (the accuracy oracle).
-    BatchLs,
-    /// Recursive instrumental variables: least squares with the regressor `instrument_delay_s` earlier as the
-    /// instrument, consistent when the regressor carries white measurement noise (errors in variables).
-    Iv {
-        /// ℓ [1/s] (default 0.2, a 5 s memory).
-        #[serde(default = "IvSpecDefaults::forgetting_per_s")]
-        forgetting_per_s: f64,
-        /// Age of the instrument [s] (default 0.02).
-        #[serde(default = "IvSpecDefaults::instrument_delay_s")]
-        instrument_delay_s: f64,
-    },
-}
-
-struct IvSpecDefaults;
-impl IvSpecDefaults {
-    fn forgetting_per_s() -> f64 {
-        IvConfig::default().forgetting_per_s
-    }
-    fn instrument_delay_s() -> f64 {
-        IvConfig::default().instrument_delay_s
-    }
-}
-
-struct FiniteTimeSpecDefaults;
-impl FiniteTimeSpecDefaults {
-    fn boundary_layer() -> f64 {
-        FiniteTimeConfig::default().boundary_layer
-    }
-    fn relative_boundary_layer() -> f64 {
-        FiniteTimeConfig::default().relative_boundary_layer
-    }
-}
-struct RlsSpecDefaults;
-impl RlsSpecDefaults {
-    fn forgetting_per_s() -> f64 {
-        RlsConfig::default().forgetting_per_s
-    }
-    fn exact_initialisation() -> bool {
-        RlsConfig::default().exact_initialisation
-    }
-    fn min_conditioning() -> f64 {
-        RlsConfig::default().min_conditioning
-    }
-    fn initial_covariance() -> f64 {
-        RlsConfig::default().initial_covariance
-    }
-    fn max_relative_covariance() -> Option<f64> {
-        RlsConfig::default().max_relative_covariance
-    }
-}
-
-impl LawSpec {
-    /// Law name as used in entity paths and summaries.
-    pub fn name(&self) -> &'static str {
-        match self {
-            LawSpec::Adaptive { .. } => "adaptive",
-            LawSpec::FiniteTime { .. } => "finite_time",
-            LawSpec::Rls { .. } => "rls",
-            LawSpec::Gradient { .. } => "gradient",
-            LawSpec::Drem { .. } => "drem",
-            LawSpec::BatchLs => "batch_ls",
-            LawSpec::Iv { .. } => "iv",
-        }
-    }
-
-    fn to_config(&self) -> LawConfig {
-        match self {
-            LawSpec::Adaptive { gain, forgetting_per_s } => {
-                LawConfig::Adaptive(AdaptiveConfig { forgetting_per_s: *forgetting_per_s, gain: gain.into() })
-            }
-            LawSpec::FiniteTime { gain, forgetting_per_s, boundary_layer, relative_boundary_layer } => {
-                LawConfig::FiniteTime(FiniteTimeConfig {
-                    forgetting_per_s: *forgetting_per_s,
-                    gain: gain.into(),
-                    boundary_layer: *boundary_layer,
-                    relative_boundary_layer: *relative_boundary_layer,
-                    ..FiniteTimeConfig::default()
-                })
-            }
-            LawSpec::Rls {
-                forgetting_per_s,
-                exact_initialisation,
-                min_conditioning,
-                initial_covariance,
-                max_relative_covariance,
-                max_covariance,
-            } => LawConfig::Rls(RlsConfig {
-                forgetting_per_s: *forgetting_per_s,
-                exact_initialisation: *exact_initialisation,
-                min_conditioning: *min_conditioning,
-                initial_covariance: *initial_covariance,
-                max_relative_covariance: *max_relative_covariance,
-                max_covariance: *max_covariance,
-            }),
-            LawSpec::Gradient { gain, normalisation, power_forgetting_per_s } => LawConfig::Gradient(GradientConfig {
-                gain: gain.into(),
-                normalisation: *normalisation,
-                power_forgetting_per_s: *power_forgetting_per_s,
-            }),
-            LawSpec::Drem { gain, forgetting_per_s } => {
-                LawConfig::Drem(DremConfig { forgetting_per_s: *forgetting_per_s, gain: gain.into() })
-            }
-            LawSpec::BatchLs => LawConfig::BatchLs(BatchLsConfig::default()),
-            LawSpec::Iv { forgetting_per_s, instrument_delay_s } => LawConfig::Iv(IvConfig {
-                forgetting_per_s: *forgetting_per_s,
-                instrument_delay_s: *instrument_delay_s,
-                ..IvConfig::default()
-            }),
-        }
-    }
-}
 
 /// Rotational regressor form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
@@ -461,33 +215,6 @@ pub enum AttitudeSource {
     AttitudeFilter,
 }
 
-/// The trim column of a rotational axis (estimator crate `terms::Trim`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum TrimSpec {
-    /// No trim. Default.
-    #[default]
-    None,
-    /// A constant angular-acceleration offset [rad/s²] (rotor mismatch, a bent arm).
-    Constant,
-    /// An offset proportional to the collective thrust [rad/(s²·N)] (a centre-of-mass offset).
-    Thrust,
-}
-
-/// The damping column of a rotational axis (estimator crate `terms::Damping`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum DampingSpec {
-    /// No damping. Default.
-    #[default]
-    None,
-    /// Rate damping [1/s] (inflow damping of roll and pitch, rotor drag in yaw).
-    Rate,
-    /// A moment proportional to the body velocity [rad/(s²·m/s)]: roll from lateral, pitch from forward velocity
-    /// (not for yaw). Needs attitude and velocity.
-    Velocity,
-}
-
 /// One value for roll, pitch and yaw, or three (`[roll, pitch, yaw]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(untagged)]
@@ -514,34 +241,23 @@ impl<T: Copy> PerAxis<T> {
     }
 }
 
-/// The band of band-limited regression.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct BandSpec {
-    /// First-order high-pass corner [Hz], > 0.
-    pub high_pass_hz: f64,
-    /// Optional first-order low-pass corner [Hz], > `high_pass_hz`. Default none.
-    #[serde(default)]
-    pub low_pass_hz: Option<f64>,
-}
-
 /// Model terms outside the paper's model (estimator crate `terms`; docs/real-flights.md): each optional, all off
 /// by default. The laws keep estimating a1…a7; the terms' columns are projected out of every row exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TermsSpec {
     /// Trim column per rotational axis: `none`, `constant` or `thrust`, one value or three. Default `none`.
-    pub trim: PerAxis<TrimSpec>,
+    pub trim: PerAxis<Trim>,
     /// Damping column per rotational axis: `none`, `rate` or `velocity` (roll and pitch only), one value or three.
     /// Default `none`.
-    pub damping: PerAxis<DampingSpec>,
+    pub damping: PerAxis<Damping>,
     /// Linear translational drag column −v on the a1 rows (needs `translational: velocity_all_axes` or
     /// `velocity_x_only`). Default false.
     pub drag: bool,
     /// Forgetting rate of the terms' statistics [1/s], ≥ 0. Default 0.1.
     pub forgetting_per_s: f64,
     /// Band-limited regression: the same band-pass on target and regressor. Default none.
-    pub band: Option<BandSpec>,
+    pub band: Option<BandConfig>,
 }
 
 impl Default for TermsSpec {
@@ -561,19 +277,11 @@ impl TermsSpec {
     /// The estimator crate's configuration (validated by the estimator).
     pub fn to_config(&self) -> ModelTermsConfig {
         ModelTermsConfig {
-            trim: self.trim.values().map(|t| match t {
-                TrimSpec::None => Trim::None,
-                TrimSpec::Constant => Trim::Constant,
-                TrimSpec::Thrust => Trim::Thrust,
-            }),
-            damping: self.damping.values().map(|d| match d {
-                DampingSpec::None => Damping::None,
-                DampingSpec::Rate => Damping::Rate,
-                DampingSpec::Velocity => Damping::Velocity,
-            }),
+            trim: self.trim.values(),
+            damping: self.damping.values(),
             drag: self.drag,
             forgetting_per_s: self.forgetting_per_s,
-            band: self.band.map(|b| BandConfig { high_pass_hz: b.high_pass_hz, low_pass_hz: b.low_pass_hz }),
+            band: self.band,
         }
     }
 }
@@ -584,8 +292,8 @@ impl TermsSpec {
 pub struct EstimatorSpec {
     /// Unique name (used in entity paths, summaries and expectations).
     pub name: String,
-    /// Law and gains.
-    pub law: LawSpec,
+    /// Law and gains (`kind:` selects it; the estimator crate's `LawConfig`, defaults from its `Default`s).
+    pub law: LawConfig,
     /// Rate at which the estimator samples the measurements [Hz]; must divide the physics rate. Default 200 (the
     /// paper's 5 ms).
     #[serde(default = "EstimatorSpec::default_rate_hz")]
@@ -688,7 +396,7 @@ impl EstimatorSpec {
                     AlignmentSpec::Instant => RegressorAlignment::Instant,
                 },
             },
-            law: self.law.to_config(),
+            law: self.law,
             initial_estimate: self.initial_estimate,
             bounds,
             excitation,

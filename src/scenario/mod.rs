@@ -12,8 +12,7 @@ pub mod limits;
 pub mod yaml_guard;
 
 pub use estimators::{
-    AttitudeSource, BandSpec, DampingSpec, EstimatorSpec, GainSpec, InputSource, LawSpec, PerAxis, RegressorSpec,
-    TermsSpec, TranslationalSpec, TrimSpec,
+    AttitudeSource, EstimatorSpec, InputSource, PerAxis, RegressorSpec, TermsSpec, TranslationalSpec,
 };
 pub use expect::{BlockName, Expectation, ParamName};
 
@@ -463,7 +462,29 @@ impl Scenario {
 
     /// JSON Schema of the scenario format (for editors).
     pub fn json_schema() -> serde_json::Value {
-        serde_json::to_value(schemars::schema_for!(Scenario)).unwrap_or(serde_json::Value::Null)
+        let mut schema = serde_json::to_value(schemars::schema_for!(Scenario)).unwrap_or(serde_json::Value::Null);
+        unescape_doc_brackets(&mut schema);
+        schema
+    }
+}
+
+/// The estimator crate escapes unit brackets for rustdoc (`\\[1/s\\]`); its doc comments reach the schema's
+/// descriptions through its `schemars` feature: show them as the root's own (`[1/s]`).
+fn unescape_doc_brackets(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for (key, v) in map.iter_mut() {
+                if key == "description"
+                    && let serde_json::Value::String(text) = v
+                {
+                    *text = text.replace("\\[", "[").replace("\\]", "]");
+                } else {
+                    unescape_doc_brackets(v);
+                }
+            }
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(unescape_doc_brackets),
+        _ => {}
     }
 }
 

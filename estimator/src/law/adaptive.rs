@@ -31,11 +31,14 @@ use crate::regressor::Regression;
 
 /// Gains of the paper's adaptive law.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct AdaptiveConfig {
     /// Forgetting rate ℓ of P and Q \[1/s\], ≥ 0. Default 1.0 (the paper's ℓ).
     pub forgetting_per_s: f64,
-    /// Learning gain: the paper's absolute Γ (`Scalar(10.0)`, \[1/(unit of P · s)\]) or the scale-free
-    /// `TimeConstant(τ)` \[s\]. Default `TimeConstant(0.2)`.
+    /// Learning gain: the paper's absolute Γ (`Gain::Scalar(10.0)`, `10` in a scenario, \[1/(unit of P · s)\]) or the scale-free
+    /// `Gain::TimeConstant(τ)` \[s\] (`{time_constant_s: τ}`). Default `{time_constant_s: 0.2}`.
     pub gain: Gain,
 }
 

@@ -21,6 +21,9 @@ use nalgebra::{SMatrix, SVector};
 
 /// Settings of batch least squares.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct BatchLsConfig {
     /// Conditioning det/Π diag of a block's ΣYᵀY below which it is not solved \[1\], in (0, 1]. Default 1e-9.
     pub min_conditioning: f64,

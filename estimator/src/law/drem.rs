@@ -35,11 +35,14 @@ use nalgebra::{SMatrix, SVector};
 
 /// Gains of the DREM law.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct DremConfig {
     /// Forgetting rate ℓ of P and Q \[1/s\], ≥ 0. Default 1.0.
     pub forgetting_per_s: f64,
-    /// Per-parameter gain γ_i \[1/s\] (the rate at a perfectly conditioned block, φ = 1), > 0; `TimeConstant(τ)`
-    /// means γ = 1/τ. Scale-free either way, since φ is. Default `Scalar(100.0)`.
+    /// Per-parameter gain γ_i \[1/s\] (the rate at a perfectly conditioned block, φ = 1), > 0; `{time_constant_s: τ}`
+    /// means γ = 1/τ. Scale-free either way, since φ is. Default `100`.
     pub gain: Gain,
 }
 

@@ -37,11 +37,14 @@ use nalgebra::{SMatrix, SVector};
 
 /// Gains of the finite-time law.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct FiniteTimeConfig {
     /// Forgetting rate ℓ of P and Q \[1/s\], ≥ 0. Default 1.0.
     pub forgetting_per_s: f64,
     /// Gain: an absolute Γ, the speed of the estimate far from the solution \[unit of the parameter / s\], > 0; or
-    /// the scale-free `TimeConstant(τ)` \[s\]. Default `TimeConstant(0.2)`.
+    /// the scale-free `Gain::TimeConstant(τ)` \[s\] (`{time_constant_s: τ}`). Default `{time_constant_s: 0.2}`.
     pub gain: Gain,
     /// Boundary layer ε \[unit of W\] of an absolute Γ, > 0 (= 0 only with `allow_chattering`). Default 1e-3.
     pub boundary_layer: f64,

@@ -24,9 +24,12 @@ use crate::regressor::Regression;
 
 /// Gains of the normalised gradient law.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct GradientConfig {
-    /// Gain: an absolute Γ \[1/(unit of Y² · s)\], > 0, or the scale-free `TimeConstant(τ)` \[s\].
-    /// Default `TimeConstant(0.2)`.
+    /// Gain: an absolute Γ \[1/(unit of Y² · s)\], > 0, or the scale-free `Gain::TimeConstant(τ)` \[s\] (`{time_constant_s: τ}`).
+    /// Default `{time_constant_s: 0.2}`.
     pub gain: Gain,
     /// Normalisation ν of an absolute Γ \[1/unit of Y²\], ≥ 0 (0: unnormalised gradient). Default 1.0.
     pub normalisation: f64,

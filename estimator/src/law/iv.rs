@@ -36,6 +36,9 @@ pub const MAX_INSTRUMENT_DELAY_SAMPLES: usize = 64;
 
 /// Settings of the instrumental-variable law.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct IvConfig {
     /// Forgetting rate ℓ of the sums \[1/s\], ≥ 0 (0 = none). Default 0.2 (a 5 s memory, as RLS).
     pub forgetting_per_s: f64,

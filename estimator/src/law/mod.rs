@@ -141,6 +141,8 @@ impl FromStr for LawKind {
 /// well-conditioned block decays with time constant τ whatever the vehicle's size, and the law is invariant under
 /// any rescaling of a regressor column (docs/paper-notes.md §9).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(from = "GainRepr", into = "GainRepr"))]
 pub enum Gain {
     /// Γ = γ·I, γ > 0 \[1/(unit of P · s)\] (the paper's form).
     Scalar(f64),
@@ -174,6 +176,64 @@ impl Gain {
             Gain::TimeConstant(tau) => Parameters::repeat(1.0 / validate_time_constant(*tau, field)?),
         };
         Ok(d)
+    }
+}
+
+/// The serialised form of [`Gain`]: `10` (Γ = 10·I), seven values (a diagonal), or `{time_constant_s: 0.2}`.
+#[cfg(feature = "serde")]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
+#[serde(untagged)]
+enum GainRepr {
+    /// Γ = γ·I, γ > 0 [1/(unit of P · s)] (absolute, the paper's form).
+    Scalar(f64),
+    /// Γ = diag(γ_1 … γ_7) [1/(unit of P · s)] (absolute).
+    Diagonal([f64; PARAMETER_COUNT]),
+    /// Scale-free: the convergence time constant of a well-conditioned block.
+    TimeConstant {
+        /// τ [s], > 0.
+        time_constant_s: f64,
+    },
+}
+
+#[cfg(feature = "serde")]
+impl From<GainRepr> for Gain {
+    fn from(g: GainRepr) -> Self {
+        match g {
+            GainRepr::Scalar(v) => Gain::Scalar(v),
+            GainRepr::Diagonal(v) => Gain::Diagonal(v),
+            GainRepr::TimeConstant { time_constant_s } => Gain::TimeConstant(time_constant_s),
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<Gain> for GainRepr {
+    fn from(g: Gain) -> Self {
+        match g {
+            Gain::Scalar(v) => GainRepr::Scalar(v),
+            Gain::Diagonal(v) => GainRepr::Diagonal(v),
+            Gain::TimeConstant(t) => GainRepr::TimeConstant { time_constant_s: t },
+        }
+    }
+}
+
+#[cfg(feature = "schemars")]
+impl schemars::JsonSchema for Gain {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Gain".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let mut schema = GainRepr::json_schema(generator);
+        schema.insert(
+            "description".into(),
+            "The learning gain: the paper's absolute Γ (`10`, or seven values) or the scale-free `{time_constant_s: τ}` \
+             (each block's gain follows online from its information, so the convergence time is τ on any vehicle; \
+             docs/paper-notes.md §9)."
+                .into(),
+        );
+        schema
     }
 }
 
@@ -288,20 +348,24 @@ pub trait EstimationLaw {
 
 /// Configuration of one law, with its gains. Default: the paper's adaptive law with its gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub enum LawConfig {
-    /// `adaptive`.
+    /// `kind: adaptive`: the paper's adaptive law (eq. 7, 9, 12): P' = −ℓP + YᵀY, Q' = −ℓQ + YᵀX, Ẑ' = −Γ(PẐ − Q).
     Adaptive(AdaptiveConfig),
-    /// `finite_time`.
+    /// `kind: finite_time`: the finite-time law Ẑ' = −Γ W/(‖W‖ + ε) (Na et al.).
     FiniteTime(FiniteTimeConfig),
-    /// `rls`.
+    /// `kind: rls`: recursive least squares with exponential forgetting and a bounded covariance.
     Rls(RlsConfig),
-    /// `gradient`.
+    /// `kind: gradient`: normalised gradient Ẑ' = Γ Yᵀ(X − YẐ)/(1 + ν‖Y‖²), or scale-free Γ.
     Gradient(GradientConfig),
-    /// `drem`.
+    /// `kind: drem`: dynamic regressor extension and mixing, per block.
     Drem(DremConfig),
-    /// `batch_ls`.
+    /// `kind: batch_ls`: least squares over the whole record so far (the accuracy oracle).
     BatchLs(BatchLsConfig),
-    /// `iv`.
+    /// `kind: iv`: recursive instrumental variables (the regressor `instrument_delay_s` earlier as the instrument),
+    /// consistent when the regressor carries white measurement noise.
     Iv(IvConfig),
 }
 
@@ -312,6 +376,11 @@ impl Default for LawConfig {
 }
 
 impl LawConfig {
+    /// The law's stable name (`"adaptive"`, `"rls"`, …; [`LawKind::name`]).
+    pub fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+
     /// Which law this configures.
     pub fn kind(&self) -> LawKind {
         match self {

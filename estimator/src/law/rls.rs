@@ -40,6 +40,9 @@ use nalgebra::{SMatrix, SVector};
 
 /// Settings of recursive least squares.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct RlsConfig {
     /// Forgetting rate ℓ \[1/s\], ≥ 0 (0 = no forgetting): each sample forgets by e^(−ℓ dt). Default 0.2 (a 5 s
     /// memory).
