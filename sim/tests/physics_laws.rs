@@ -2,7 +2,7 @@
 //! conservation of angular momentum of a torque-free body, hover balance (thrust m·g holds altitude, forces do not
 //! accumulate across steps), and Euler's rotational equations with the a2…a7 of DESIGN.md §2. Also the
 //! aerodynamic terms of `sim::aero` against their formulas (rotor-drag yaw damping, inflow roll damping, H-force,
-//! body drag) and the Dryden turbulence of `sim::wind` against the MIL-F-8785C spectra (variance and PSD of a
+//! translational lift, body drag) and the Dryden turbulence of `sim::wind` against the MIL-F-8785C spectra (variance and PSD of a
 //! long sample, tolerances from the sample count).
 
 #![allow(clippy::unwrap_used, reason = "integration test: a panic is the failure report")]
@@ -189,6 +189,57 @@ mod aero_terms {
         let drag = Vector3::from(c).component_mul(&v) * v.norm();
         let expected = Vector3::new(-k_d * sum_w * v.x, -k_d * sum_w * v.y, -k_z * sum_w * v.z) - drag;
         assert_relative_eq!(a.force_body_n, expected, max_relative = 1e-12);
+    }
+
+    fn lift_only(k_h: f64) -> AeroConfig {
+        AeroConfig { translational_lift: true, translational_lift_coefficient_n_per_m2_s2: k_h, ..Default::default() }
+    }
+
+    /// Translation at v: each hub gains thrust k_h (v_x² + v_y²) along body z (RotorPy's `k_h` term), whatever the
+    /// rotor speed and the axial airspeed; the symmetric hubs cancel each other's moments.
+    #[test]
+    fn translational_lift_grows_with_the_in_plane_airspeed() {
+        let k_h = 3.39e-3;
+        let v = Vector3::new(3.0, -2.0, 1.5);
+        for speeds in [Vector4::repeat(900.0), Vector4::new(700.0, 800.0, 900.0, 1000.0)] {
+            let a = lift_only(k_h).wrench(KF, &positions(), &speeds, &v, &Vector3::zeros());
+            let expected = 4.0 * k_h * (v.x * v.x + v.y * v.y);
+            assert_relative_eq!(a.force_body_n, Vector3::new(0.0, 0.0, expected), max_relative = 1e-12);
+            assert!(a.torque_body_nm.norm() < 1e-15, "{a:?}");
+        }
+        // Climbing alone gives no lift; a zero coefficient or the switch off give nothing.
+        let climb = lift_only(k_h).wrench(KF, &positions(), &Vector4::repeat(900.0), &Vector3::z(), &Vector3::zeros());
+        assert_eq!(climb.force_body_n + climb.torque_body_nm, Vector3::zeros());
+        let off = AeroConfig { translational_lift: false, ..lift_only(k_h) };
+        let a = off.wrench(KF, &positions(), &Vector4::repeat(900.0), &v, &Vector3::x());
+        assert_eq!(a.force_body_n + a.torque_body_nm, Vector3::zeros());
+        assert!(lift_only(-1e-3).validate().is_err() && lift_only(f64::NAN).validate().is_err());
+        assert!(lift_only(k_h).validate().is_ok() && !lift_only(k_h).is_off() && off.is_off());
+    }
+
+    /// Forward flight v_x with a yaw rate r: hub i moves at (v_x − r y_i, r x_i) in the rotor plane, so the thrust
+    /// gain is k_h Σ (v_x² − 2 v_x r y_i + r² |r_i|²) and the torque Σ r_i × F_i has τ_x = −2 k_h v_x r Σ y_i² +
+    /// k_h r² Σ y_i |r_i|², τ_y = 2 k_h v_x r Σ x_i y_i − k_h Σ x_i (v_x² + r² |r_i|²).
+    #[test]
+    fn translational_lift_rolls_a_yawing_vehicle_in_forward_flight() {
+        let (k_h, vx, r) = (2.0e-3, 4.0, 1.5);
+        let pos = positions();
+        let a = lift_only(k_h).wrench(
+            KF,
+            &pos,
+            &Vector4::repeat(800.0),
+            &Vector3::new(vx, 0.0, -0.7),
+            &Vector3::new(0.0, 0.0, r),
+        );
+        let sum = |f: &dyn Fn(&Vector3<f64>) -> f64| pos.iter().map(f).sum::<f64>();
+        let lift = k_h * (4.0 * vx * vx - 2.0 * vx * r * sum(&|p| p.y) + r * r * sum(&|p| p.norm_squared()));
+        let tau_x = -2.0 * k_h * vx * r * sum(&|p| p.y * p.y) + k_h * r * r * sum(&|p| p.y * p.norm_squared());
+        let tau_y =
+            2.0 * k_h * vx * r * sum(&|p| p.x * p.y) - k_h * sum(&|p| p.x * (vx * vx + r * r * p.norm_squared()));
+        assert_relative_eq!(a.force_body_n, Vector3::new(0.0, 0.0, lift), max_relative = 1e-12);
+        assert_relative_eq!(a.torque_body_nm.x, tau_x, max_relative = 1e-12);
+        assert!((a.torque_body_nm.y - tau_y).abs() < 1e-15 && a.torque_body_nm.z.abs() < 1e-15, "{a:?}");
+        assert!(tau_x < 0.0, "a positive yaw rate in forward flight lifts the right (−y) side: {tau_x}");
     }
 }
 
