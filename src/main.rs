@@ -204,6 +204,8 @@ enum ImportFormat {
     },
     /// Print the JSON Schema of vehicle description files.
     VehicleSchema,
+    /// Print the JSON Schema of mapping files (`import csv --mapping`).
+    MappingSchema,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -303,6 +305,11 @@ fn cmd_import(format: ImportFormat) -> Result<u8> {
             emit(&format!("{}\n", serde_json::to_string_pretty(&VehicleFile::json_schema())?))?;
             return Ok(EXIT_OK);
         }
+        ImportFormat::MappingSchema => {
+            let schema = import::mapped_csv::Mapping::json_schema();
+            emit(&format!("{}\n", serde_json::to_string_pretty(&schema)?))?;
+            return Ok(EXIT_OK);
+        }
         ImportFormat::Px4 { log, vehicle, out }
         | ImportFormat::Crazyflie { log, vehicle, out }
         | ImportFormat::Csv { log, vehicle, out, .. } => (log, vehicle, out),
@@ -312,7 +319,7 @@ fn cmd_import(format: ImportFormat) -> Result<u8> {
         ImportFormat::Px4 { .. } => import::px4::import(log, &vehicle),
         ImportFormat::Crazyflie { .. } => import::crazyflie::import(log, &vehicle),
         ImportFormat::Csv { mapping, .. } => import::mapped_csv::import(log, mapping, &vehicle),
-        ImportFormat::VehicleSchema => return Ok(EXIT_OK),
+        ImportFormat::VehicleSchema | ImportFormat::MappingSchema => return Ok(EXIT_OK),
     }
     .map_err(|e| invalid(&e))?;
     quadest::flightlog::write_csv(out, &imported.log).map_err(|e| invalid(&e))?;

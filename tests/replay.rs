@@ -521,7 +521,8 @@ fn the_real_crazyflie_flight_imports_and_replays_rotational_blocks_only() {
 }
 
 /// A simulated flight exported as a foreign CSV — NED/FRD frames, deg/s, g, milliseconds, scalar-last quaternions,
-/// rotor speeds in rpm from an inverse mixer — and imported back with a mapping file equals the original. The
+/// rotor speeds in rpm from an inverse mixer — and imported back with the shipped example mapping file
+/// (`docs/examples/mapping-ned-frd.yaml`) equals the original. The
 /// export is written here from rotation matrices, independently of the importer's quaternion algebra.
 /// Tolerance 1e-9 relative (floor 1e-12): unit factors and the 4×4 mixer round trip cost a few ulps.
 #[test]
@@ -559,15 +560,9 @@ fn a_flight_exported_in_ned_frd_and_deg_s_imports_back_to_the_original() {
         original.records.len()
     );
     std::fs::write(dir.join("flight.csv"), csv).unwrap();
-    std::fs::write(
-        dir.join("mapping.yaml"),
-        "time: {column: time_ms, unit: ms}\nframes: {body: frd, world: ned}\ngyro: {columns: [gx, gy, gz], unit: deg_s}\n\
-         attitude: {columns: [qx, qy, qz, qw], order: xyzw}\nvelocity: {columns: [vn, ve, vd], unit: m_s}\n\
-         accel: {columns: [ax, ay, az], unit: g}\nmotors: {columns: [m1, m2, m3, m4], unit: rpm}\n",
-    )
-    .unwrap();
-    let imported =
-        quadest::import::mapped_csv::import(&dir.join("flight.csv"), &dir.join("mapping.yaml"), &vehicle).unwrap();
+    // The shipped example mapping file describes exactly this export.
+    let mapping = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/examples/mapping-ned-frd.yaml");
+    let imported = quadest::import::mapped_csv::import(&dir.join("flight.csv"), &mapping, &vehicle).unwrap();
     let back = &imported.log.records;
     assert_eq!(back.len(), kept.len());
     assert!(!imported.log.columns.rotational_only && imported.log.columns.accel);
@@ -683,6 +678,66 @@ fn the_shipped_vehicle_schema_is_up_to_date() {
         shipped.trim_end() == generated,
         "docs/vehicle.schema.json is stale: regenerate with `cargo run -- import vehicle-schema > docs/vehicle.schema.json`"
     );
+}
+
+#[test]
+fn the_shipped_mapping_schema_is_up_to_date() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/mapping.schema.json");
+    let shipped = std::fs::read_to_string(&path).unwrap();
+    let generated = serde_json::to_string_pretty(&quadest::import::mapped_csv::Mapping::json_schema()).unwrap();
+    assert!(
+        shipped.trim_end() == generated,
+        "docs/mapping.schema.json is stale: regenerate with `cargo run -- import mapping-schema > docs/mapping.schema.json`"
+    );
+    let o = quadest(&["import", "mapping-schema"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout).trim_end(), generated);
+}
+
+/// Every mapping file shipped (`*mapping*.yaml` anywhere in the repository outside `target/`) and the example in
+/// `docs/real-flights.md` § Mapped CSV parse strictly (unknown fields, units and frames refused), and each shipped
+/// file names `docs/mapping.schema.json` on its first line (for editor completion).
+#[test]
+fn every_shipped_mapping_file_and_the_documented_example_validate() {
+    use quadest::import::mapped_csv::Mapping;
+    fn walk(dir: &Path, found: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            if path.is_dir() {
+                if !name.starts_with('.') && name != "target" {
+                    walk(&path, found);
+                }
+            } else if name.to_lowercase().contains("mapping") && name.ends_with(".yaml") {
+                found.push(path);
+            }
+        }
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut shipped = Vec::new();
+    walk(&root, &mut shipped);
+    assert!(shipped.iter().any(|p| p.ends_with("docs/examples/mapping-ned-frd.yaml")), "{shipped:?}");
+    for path in &shipped {
+        let yaml = std::fs::read_to_string(path).unwrap();
+        let first = yaml.lines().next().unwrap_or_default();
+        let reference = first.strip_prefix("# yaml-language-server: $schema=").unwrap_or_else(|| {
+            panic!("{} does not name the schema on its first line", path.display());
+        });
+        assert_eq!(
+            path.parent().unwrap().join(reference).canonicalize().unwrap(),
+            root.join("docs/mapping.schema.json").canonicalize().unwrap(),
+            "{}",
+            path.display()
+        );
+        Mapping::from_yaml(&yaml, &path.display().to_string()).unwrap();
+    }
+    let doc = std::fs::read_to_string(root.join("docs/real-flights.md")).unwrap();
+    let section = doc.split("### Mapped CSV").nth(1).unwrap();
+    let example = section.split("```yaml\n").nth(1).unwrap().split("```").next().unwrap();
+    let mapping = Mapping::from_yaml(example, "docs/real-flights.md").unwrap();
+    assert!(mapping.attitude.is_some() && mapping.velocity.is_some() && mapping.battery_voltage.is_some());
+    // Strict: an unknown key is refused.
+    assert!(Mapping::from_yaml(&format!("{example}extra: 1\n"), "x").is_err());
 }
 
 /// Issue 15: a `g_m_s2` column of −9.81 is refused as `--gravity-m-s2 -9.81` is.

@@ -12,6 +12,9 @@
 //! battery_voltage: {column: vbat}                      # optional [V]
 //! ```
 //!
+//! The JSON Schema of this file is `docs/mapping.schema.json` (`quadest import mapping-schema`); an example that the
+//! tests import is `docs/examples/mapping-ned-frd.yaml`.
+//!
 //! Every column appears once, in the file's header; rows with an empty or NaN cell in a mapped column are skipped
 //! and counted. Conversions: deg → rad, rpm → rad/s (2π/60), g → m/s² (9.80665), ms/µs → s; FRD → FLU (x, −y,
 //! −z), NED → ENU (e, n, −d), quaternions NED/FRD → ENU/FLU ([`super::ned_frd_to_enu_flu`]; a quaternion in
@@ -191,6 +194,11 @@ pub struct Mapping {
 }
 
 impl Mapping {
+    /// The JSON Schema of mapping files (`docs/mapping.schema.json`, printed by `quadest import mapping-schema`).
+    pub fn json_schema() -> serde_json::Value {
+        serde_json::to_value(schemars::schema_for!(Mapping)).unwrap_or(serde_json::Value::Null)
+    }
+
     /// Parses a mapping file's text; `path` names it in errors.
     ///
     /// # Errors
