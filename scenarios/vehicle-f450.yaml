@@ -34,6 +34,16 @@ rotors:
 initial:
   position_m: [0.0, 0.0, 1.0]
   in_air: true
+# Aerodynamics, NOT switched on here (this scenario's expectations assume the paper's model; docs/adaptive-control.md
+# § Coefficients). The same RflySim model (code/e2/e2.3/Init.m ModelParam_uavCd 0.055, applied in dynamics.slx as
+# Fd = -Cd*Vb.*abs(Vb)*0.5) gives the body drag below; its rate damping Md = -uavCCm.*wb.*abs(wb), uavCCm
+# [0.0035 0.0039 0.0034] N m/(rad/s)^2, has no counterpart in sim::aero. No rotor drag was identified for an F450:
+# the nearest is PX4 Gazebo-classic's iris (1.5 kg, 10-inch; rotorDragCoefficient 1.75e-4 / motorConstant 5.84e-6 =
+# 29.97 rad/m, a simulator setting); PX4's generic EKF2_MCOEF 0.15 1/s would be 0.15*557/9.81 = 8.5 rad/m here.
+# aero:
+#   rotor_drag: true
+#   rotor_drag_ratio_rad_per_m: 29.97
+#   body_drag_coefficient_n_per_m2_s2: [0.0275, 0.0275, 0.0275]
 controller:
   feedback: truth
 sensors:

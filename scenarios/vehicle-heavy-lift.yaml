@@ -34,6 +34,11 @@ rotors:
 initial:
   position_m: [0.0, 0.0, 1.0]
   in_air: true
+# Aerodynamics: no identified coefficient was found for this class (docs/adaptive-control.md § Coefficients), so
+# none is suggested. The MRS model's rotor_drag_coefficient 0.1 ("orig 8.06428e-04") is a tuning in its plugin's
+# normalised rotor-speed units; simulator settings of 3.4-5 kg vehicles (rotors_simulator neo11 16.3 rad/m, PX4
+# Gazebo standard_vtol 5.3 rad/m) and PX4's generic EKF2_MCOEF 0.15 1/s (0.15*359/9.81 = 5.5 rad/m at this hover
+# speed; EKF2_BCOEF 100 kg/m^2 -> c = 0.5*1.225*4.65/100 = 0.028 N/(m/s)^2) only bound the order of magnitude.
 controller:
   feedback: truth
 sensors:
