@@ -6,6 +6,7 @@
 
 use crate::error::ConfigError;
 use crate::{PARAMETER_COUNT, PARAMETER_NAMES, Parameters};
+use alloc::format;
 
 /// Bounds of one parameter, each side optional (`None` = unbounded on that side). Default: unbounded.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

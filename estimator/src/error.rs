@@ -3,7 +3,8 @@
 //! Nothing in this crate panics on user input: a configuration is validated into typed values once, and a
 //! sample that cannot be used is refused with a [`SampleError`] before any state changes.
 
-use std::fmt;
+use alloc::string::String;
+use core::fmt;
 
 /// A configuration that cannot be used. Every variant names the offending field by its path in
 /// [`EstimatorConfig`](crate::EstimatorConfig) (e.g. `filter.time_constant_s`).
@@ -100,7 +101,7 @@ impl fmt::Display for ConfigError {
     }
 }
 
-impl std::error::Error for ConfigError {}
+impl core::error::Error for ConfigError {}
 
 /// A measurement sample that cannot be used. The estimator's state is unchanged when a sample is refused.
 #[derive(Clone, Debug, PartialEq)]
@@ -167,7 +168,7 @@ impl fmt::Display for SampleError {
     }
 }
 
-impl std::error::Error for SampleError {}
+impl core::error::Error for SampleError {}
 
 /// A dense regression (Y, X) whose Y has a non-zero entry outside the block pattern of
 /// [`Regression`](crate::Regression).
@@ -192,7 +193,7 @@ impl fmt::Display for StructureError {
     }
 }
 
-impl std::error::Error for StructureError {}
+impl core::error::Error for StructureError {}
 
 #[cfg(test)]
 mod tests {

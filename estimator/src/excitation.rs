@@ -25,6 +25,9 @@ use crate::law::TimeStep;
 use crate::linalg::SmallSym;
 use crate::regressor::Regression;
 use crate::{BLOCK_COUNT, BlockId, PARAMETER_COUNT};
+use alloc::format;
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::{SMatrix, SVector};
 
 /// What makes a block "excited".

@@ -39,6 +39,8 @@
 
 use crate::error::{ConfigError, SampleError};
 use crate::law::TimeStep;
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::SVector;
 
 /// How the filter 1/(k s + 1) is discretised.

@@ -21,6 +21,8 @@ use crate::law::TimeStep;
 use crate::linalg::SmallSym;
 use crate::regressor::{BlockStats, Regression};
 use crate::{BLOCK_COUNT, PARAMETER_COUNT, Parameters};
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::{SMatrix, SVector};
 
 /// P and Q of one block (1×1 for {a1}, 2×2 for the rotational blocks).

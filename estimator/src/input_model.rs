@@ -19,6 +19,8 @@
 
 use crate::Inputs;
 use crate::error::ConfigError;
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 
 /// Rotor arrangement of the nominal model.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -40,6 +40,13 @@
 //! {a1}, {a2, a3}, {a4, a5}, {a6, a7}. Every law solves the four blocks as independent 1×1 / 2×2
 //! subproblems with fixed-size nalgebra types and no heap allocation per update.
 //!
+//! # Embedding
+//!
+//! The crate is `no_std` (with `alloc`) when built without its default `std` feature; enable `libm` then for the
+//! maths (`quadest-estimator = { default-features = false, features = ["libm"] }`). Nothing allocates per sample.
+//! `serde` and `schemars` features give the configuration types the scenario files' form.
+//! `examples/flight_controller_loop.rs` feeds it from a plain loop, with a law of its own.
+//!
 //! # Where the paper is wrong (and what this crate does)
 //!
 //! * Theorem 1 needs λmin(P) > σ > 0; its proof writes λmax. The convergence rate μ = 2σ/λmax(Γ⁻¹) holds with
@@ -50,6 +57,13 @@
 //!   of a3/a5 flips against its Table values).
 //! * Its rotational rows use Euler-angle rates; those rows are only exact at hover. The body-rate form is the
 //!   default; the Euler-rate form ([`RegressorForm::EulerRates`]) exists to show the bias.
+
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
+
+extern crate alloc;
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!("quadest-estimator needs its `std` feature (default) or, without it, its `libm` feature for the maths");
 
 pub mod bounds;
 pub mod error;
@@ -154,8 +168,8 @@ impl BlockId {
     }
 }
 
-impl std::fmt::Display for BlockId {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for BlockId {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.name())
     }
 }

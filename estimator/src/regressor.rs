@@ -36,6 +36,8 @@ use crate::filter::{
 use crate::law::TimeStep;
 use crate::terms::{Damping, ModelTermsConfig, TermColumns, Trim};
 use crate::{PARAMETER_COUNT, Parameters};
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
 
 /// Which rotational rows are built.
@@ -510,7 +512,7 @@ impl RegressorBuilder {
         let raw = self.config.raw(sample)?;
         let dt = match self.previous_time_s {
             Some(previous_s) => {
-                if sample.time_s.partial_cmp(&previous_s) != Some(std::cmp::Ordering::Greater) {
+                if sample.time_s.partial_cmp(&previous_s) != Some(core::cmp::Ordering::Greater) {
                     return Err(SampleError::TimeNotIncreasing { previous_s, current_s: sample.time_s });
                 }
                 TimeStep::new(sample.time_s - previous_s)?

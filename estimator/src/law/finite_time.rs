@@ -33,6 +33,8 @@ use crate::error::ConfigError;
 use crate::information::{BlockInformation, Forgetting, Information, rotational_offset};
 use crate::linalg::SmallSym;
 use crate::regressor::Regression;
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::{SMatrix, SVector};
 
 /// Gains of the finite-time law.

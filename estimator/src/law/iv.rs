@@ -29,6 +29,9 @@ use crate::bounds::Bounds;
 use crate::error::ConfigError;
 use crate::information::{Forgetting, rotational_offset};
 use crate::regressor::Regression;
+use alloc::boxed::Box;
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::{Matrix2, Vector2};
 
 /// Largest instrument delay in samples (the ring buffer's length − 1): 0.32 s at 200 Hz, 64 ms at 1 kHz.

@@ -35,9 +35,12 @@ use crate::error::{ConfigError, SampleError};
 use crate::information::Information;
 use crate::regressor::Regression;
 use crate::{PARAMETER_COUNT, Parameters};
+use alloc::borrow::ToOwned;
+use alloc::format;
+use alloc::string::String;
+use core::fmt;
+use core::str::FromStr;
 use nalgebra::{SMatrix, SVector};
-use std::fmt;
-use std::str::FromStr;
 
 /// A validated time step dt \[s\]: finite and > 0.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
@@ -120,7 +123,7 @@ impl fmt::Display for UnknownLawKind {
     }
 }
 
-impl std::error::Error for UnknownLawKind {}
+impl core::error::Error for UnknownLawKind {}
 
 impl FromStr for LawKind {
     type Err = UnknownLawKind;
@@ -220,7 +223,7 @@ impl From<Gain> for GainRepr {
 
 #[cfg(feature = "schemars")]
 impl schemars::JsonSchema for Gain {
-    fn schema_name() -> std::borrow::Cow<'static, str> {
+    fn schema_name() -> alloc::borrow::Cow<'static, str> {
         "Gain".into()
     }
 

@@ -36,6 +36,8 @@ use crate::information::{BlockInformation, Forgetting, conditioning, rotational_
 use crate::linalg::SmallSym;
 use crate::regressor::{BlockStats, Regression};
 use crate::{PARAMETER_COUNT, Parameters};
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 use nalgebra::{SMatrix, SVector};
 
 /// Settings of recursive least squares.
