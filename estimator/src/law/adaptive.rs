@@ -22,12 +22,14 @@
 //! steps (each step is the implicit step of a fixed Γ); the error of a block with column correlation ρ decays at
 //! least as fast as e^(−(1−|ρ|) t/τ) while P is stationary.
 
-use super::{EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, thrust_part};
-use crate::Parameters;
+use super::{BlockStep, EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, step_blocks};
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
-use crate::information::{Forgetting, Information, rotational_offset, rotational_part};
+use crate::information::{BlockInformation, Forgetting, Information};
+use crate::linalg::SmallSym;
 use crate::regressor::Regression;
+use crate::{BlockId, Parameters};
+use nalgebra::{SMatrix, SVector};
 
 /// Gains of the paper's adaptive law.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,24 +80,36 @@ impl AdaptiveLaw {
     }
 }
 
+/// Eq. (12) for one block: the implicit step of Ẑ' = −Γ_b (P Ẑ − Q) over `s` seconds.
+struct AdaptiveStep<'a> {
+    gain: &'a GainRule,
+    s: f64,
+}
+
+impl BlockStep for AdaptiveStep<'_> {
+    fn step<const N: usize>(
+        &mut self,
+        _block: BlockId,
+        offset: usize,
+        z: SVector<f64, N>,
+        b: &BlockInformation<N>,
+    ) -> SVector<f64, N>
+    where
+        SMatrix<f64, N, N>: SmallSym<N>,
+    {
+        if !self.gain.may_step(&b.p) {
+            return z;
+        }
+        let gamma_inv = self.gain.gamma_inv(offset, &b.column_power());
+        implicit_step(&z, &gamma_inv, &b.p, &b.q, self.s)
+    }
+}
+
 impl EstimationLaw for AdaptiveLaw {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (decay, weight) = self.forgetting.coefficients(dt);
         self.info.accumulate(regression, decay, weight); // eq. (7)
-        let s = dt.seconds();
-        let t = &self.info.thrust;
-        if self.gain.may_step(&t.p) {
-            let gamma_inv = self.gain.gamma_inv(0, &t.column_power());
-            self.z[0] = implicit_step(&thrust_part(&self.z), &gamma_inv, &t.p, &t.q, s)[0];
-        }
-        for (j, b) in self.info.rotational.iter().enumerate() {
-            if !self.gain.may_step(&b.p) {
-                continue;
-            }
-            let gamma_inv = self.gain.gamma_inv(rotational_offset(j), &b.column_power());
-            let zj = implicit_step(&rotational_part(&self.z, j), &gamma_inv, &b.p, &b.q, s);
-            self.z.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj); // eq. (12)
-        }
+        step_blocks(&mut self.z, &self.info, &mut AdaptiveStep { gain: &self.gain, s: dt.seconds() }); // eq. (12)
         self.bounds.project(&mut self.z);
     }
 

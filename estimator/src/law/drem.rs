@@ -24,13 +24,13 @@
 //! Z̃_i,n = Z̃_i,n−1/(1 + dt γ_i φ²): every parameter error is monotone non-increasing, with no overshoot and no
 //! coupling between parameters — DREM's defining property.
 
-use super::{EstimationLaw, Gain, LawSetup, TimeStep, thrust_part};
-use crate::Parameters;
+use super::{BlockStep, EstimationLaw, Gain, LawSetup, TimeStep, step_blocks};
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
-use crate::information::{BlockInformation, Forgetting, Information, rotational_offset, rotational_part};
+use crate::information::{BlockInformation, Forgetting, Information};
 use crate::linalg::SmallSym;
 use crate::regressor::Regression;
+use crate::{BlockId, Parameters};
 use nalgebra::{SMatrix, SVector};
 
 /// Gains of the DREM law.
@@ -84,6 +84,27 @@ where
     if out.iter().all(|v| v.is_finite()) { out } else { *z }
 }
 
+/// One block of DREM over `s` seconds.
+struct DremStep<'a> {
+    gamma: &'a Parameters,
+    s: f64,
+}
+
+impl BlockStep for DremStep<'_> {
+    fn step<const N: usize>(
+        &mut self,
+        _block: BlockId,
+        offset: usize,
+        z: SVector<f64, N>,
+        b: &BlockInformation<N>,
+    ) -> SVector<f64, N>
+    where
+        SMatrix<f64, N, N>: SmallSym<N>,
+    {
+        block_step(&z, &self.gamma.fixed_rows::<N>(offset).into_owned(), b, self.s)
+    }
+}
+
 impl DremLaw {
     /// Validates `config` (errors name `law.drem.*`) and starts from `setup`.
     pub fn new(config: &DremConfig, setup: &LawSetup) -> Result<Self, ConfigError> {
@@ -97,12 +118,7 @@ impl EstimationLaw for DremLaw {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (decay, weight) = self.forgetting.coefficients(dt);
         self.info.accumulate(regression, decay, weight);
-        let s = dt.seconds();
-        self.z[0] = block_step(&thrust_part(&self.z), &thrust_part(&self.gamma), &self.info.thrust, s)[0];
-        for (j, b) in self.info.rotational.iter().enumerate() {
-            let zj = block_step(&rotational_part(&self.z, j), &rotational_part(&self.gamma, j), b, s);
-            self.z.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj);
-        }
+        step_blocks(&mut self.z, &self.info, &mut DremStep { gamma: &self.gamma, s: dt.seconds() });
         self.bounds.project(&mut self.z);
     }
 

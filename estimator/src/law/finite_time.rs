@@ -26,13 +26,13 @@
 //! samples of a block came back at a constant speed that is tiny against the excursion (measured on the paper's
 //! simulation: a3 at 4·10⁸ after 20 s). With an absolute Γ the absolute `boundary_layer` ε is used, as before.
 
-use super::{EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step};
-use crate::Parameters;
+use super::{BlockStep, EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, step_blocks};
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
-use crate::information::{BlockInformation, Forgetting, Information, rotational_offset};
+use crate::information::{BlockInformation, Forgetting, Information};
 use crate::linalg::SmallSym;
 use crate::regressor::Regression;
+use crate::{BlockId, Parameters};
 #[cfg(not(feature = "std"))]
 use nalgebra::ComplexField as _;
 use nalgebra::{SMatrix, SVector};
@@ -83,11 +83,16 @@ pub struct FiniteTimeLaw {
 }
 
 impl FiniteTimeLaw {
-    fn block_step<const N: usize>(&self, offset: usize, b: &BlockInformation<N>, dt_s: f64) -> SVector<f64, N>
+    fn block_step<const N: usize>(
+        &self,
+        offset: usize,
+        z: SVector<f64, N>,
+        b: &BlockInformation<N>,
+        dt_s: f64,
+    ) -> SVector<f64, N>
     where
         SMatrix<f64, N, N>: SmallSym<N>,
     {
-        let z = self.z.fixed_rows::<N>(offset).into_owned();
         if !self.gain.may_step(&b.p) {
             return z;
         }
@@ -147,16 +152,34 @@ impl FiniteTimeLaw {
     }
 }
 
+/// One block of the finite-time law over `s` seconds.
+struct FiniteTimeStep<'a> {
+    law: &'a FiniteTimeLaw,
+    s: f64,
+}
+
+impl BlockStep for FiniteTimeStep<'_> {
+    fn step<const N: usize>(
+        &mut self,
+        _block: BlockId,
+        offset: usize,
+        z: SVector<f64, N>,
+        b: &BlockInformation<N>,
+    ) -> SVector<f64, N>
+    where
+        SMatrix<f64, N, N>: SmallSym<N>,
+    {
+        self.law.block_step(offset, z, b, self.s)
+    }
+}
+
 impl EstimationLaw for FiniteTimeLaw {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (decay, weight) = self.forgetting.coefficients(dt);
         self.info.accumulate(regression, decay, weight);
-        let s = dt.seconds();
-        self.z[0] = self.block_step(0, &self.info.thrust, s)[0];
-        for j in 0..3 {
-            let zj = self.block_step(rotational_offset(j), &self.info.rotational[j], s);
-            self.z.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj);
-        }
+        let mut z = self.z;
+        step_blocks(&mut z, &self.info, &mut FiniteTimeStep { law: self, s: dt.seconds() });
+        self.z = z;
         self.bounds.project(&mut self.z);
     }
 

@@ -15,12 +15,14 @@
 //! columns' correlation matrix: time constant τ for a well-conditioned block on any vehicle, and no ν is needed
 //! (the implicit step is stable for any gain). ν applies to an absolute Γ only.
 
-use super::{EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, thrust_part};
-use crate::Parameters;
+use super::{BlockStep, EstimationLaw, Gain, GainRule, LawSetup, TimeStep, implicit_step, step_blocks};
 use crate::bounds::Bounds;
 use crate::error::ConfigError;
-use crate::information::{Forgetting, rotational_offset, rotational_part};
+use crate::information::{BlockInformation, Forgetting, Information, rotational_offset};
+use crate::linalg::SmallSym;
 use crate::regressor::Regression;
+use crate::{BlockId, Parameters};
+use nalgebra::{SMatrix, SVector};
 
 /// Gains of the normalised gradient law.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,6 +82,33 @@ impl GradientLaw {
     }
 }
 
+/// One block of the normalised gradient over `s` seconds, from one regression's YᵀY (`p`) and YᵀX (`q`).
+struct GradientStep<'a> {
+    gain: &'a GainRule,
+    mean_power: &'a Parameters,
+    normalised: bool,
+    nu: f64,
+    s: f64,
+}
+
+impl BlockStep for GradientStep<'_> {
+    fn step<const N: usize>(
+        &mut self,
+        _block: BlockId,
+        offset: usize,
+        z: SVector<f64, N>,
+        b: &BlockInformation<N>,
+    ) -> SVector<f64, N>
+    where
+        SMatrix<f64, N, N>: SmallSym<N>,
+    {
+        // The step of the normalised gradient: dt/(1 + ν‖Y‖²) for an absolute Γ, dt for the scale-free one.
+        let c = if self.normalised { self.s } else { self.s / (1.0 + self.nu * b.p.trace()) };
+        let gamma_inv = self.gain.gamma_inv(offset, &self.mean_power.fixed_rows::<N>(offset).into_owned());
+        implicit_step(&z, &gamma_inv, &b.p, &b.q, c)
+    }
+}
+
 impl EstimationLaw for GradientLaw {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let s = dt.seconds();
@@ -97,16 +126,11 @@ impl EstimationLaw for GradientLaw {
             self.power_weight_s = self.power_weight_s * decay + weight;
         }
         let mean_power = if self.power_weight_s > 0.0 { self.power / self.power_weight_s } else { self.power };
-        // c: the step of the normalised gradient (dt/(1 + ν‖Y‖²) for an absolute Γ, dt for the scale-free one).
-        let c = |yty_trace: f64| if normalised { s } else { s / (1.0 + self.nu * yty_trace) };
-        let gamma_inv = self.gain.gamma_inv(0, &mean_power.fixed_rows::<1>(0).into_owned());
-        self.z[0] = implicit_step(&thrust_part(&self.z), &gamma_inv, &t.yty, &t.ytx, c(t.yty.trace()))[0];
-        for (j, rj) in r.iter().enumerate() {
-            let o = rotational_offset(j);
-            let gamma_inv = self.gain.gamma_inv(o, &mean_power.fixed_rows::<2>(o).into_owned());
-            let zj = implicit_step(&rotational_part(&self.z, j), &gamma_inv, &rj.yty, &rj.ytx, c(rj.yty.trace()));
-            self.z.fixed_rows_mut::<2>(o).copy_from(&zj);
-        }
+        // This regression's YᵀY and YᵀX, block by block (no memory: the instantaneous gradient).
+        let mut single = Information::default();
+        single.accumulate(regression, 0.0, 1.0);
+        let mut step = GradientStep { gain: &self.gain, mean_power: &mean_power, normalised, nu: self.nu, s };
+        step_blocks(&mut self.z, &single, &mut step);
         self.bounds.project(&mut self.z);
     }
 

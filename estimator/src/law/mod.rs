@@ -30,9 +30,10 @@ pub use gradient::{GradientConfig, GradientLaw};
 pub use iv::{IvConfig, IvLaw, MAX_INSTRUMENT_DELAY_SAMPLES};
 pub use rls::{RlsConfig, RlsLaw};
 
+use crate::BlockId;
 use crate::bounds::{Bounds, ParameterBounds};
 use crate::error::{ConfigError, SampleError};
-use crate::information::Information;
+use crate::information::{BlockInformation, Information, rotational_offset, rotational_part};
 use crate::regressor::Regression;
 use crate::{PARAMETER_COUNT, Parameters};
 use alloc::borrow::ToOwned;
@@ -323,7 +324,8 @@ impl LawSetup {
 /// Implement it to run a law of your own on the crate's pipeline ([`Estimator::with_law`](crate::Estimator::with_law)):
 /// the building blocks are public — the per-block statistics [`Regression::thrust_stats`] and
 /// [`Regression::rotational_stats`], [`Information`] with [`Information::accumulate`] and exact [`Forgetting`](crate::information::Forgetting),
-/// the stable [`implicit_step`], [`Bounds::project`], and the closed-form 1×1/2×2 algebra of
+/// the stable [`implicit_step`], [`Bounds::project`], the per-block bookkeeping [`step_blocks`], and the
+/// closed-form 1×1/2×2 algebra of
 /// [`crate::linalg::SmallSym`].
 pub trait EstimationLaw {
     /// One step: the regression X = Y·Z of the newest sample, a time `dt` after the previous one.
@@ -495,6 +497,34 @@ impl EstimationLaw for Law {
 
     fn information(&self) -> Option<&Information> {
         self.inner().information()
+    }
+}
+
+/// One law's step of one block, for [`step_blocks`]: the block's id, the index of its first parameter in
+/// [`Parameters`], its part of the estimate and its information (P and Q, or a single regression's YᵀY and YᵀX);
+/// returns the block's new estimate.
+pub trait BlockStep {
+    /// Steps one block of size N (1 for the thrust block, 2 for the rotational ones).
+    fn step<const N: usize>(
+        &mut self,
+        block: BlockId,
+        offset: usize,
+        z: SVector<f64, N>,
+        info: &BlockInformation<N>,
+    ) -> SVector<f64, N>
+    where
+        SMatrix<f64, N, N>: crate::linalg::SmallSym<N>;
+}
+
+/// The per-block bookkeeping the laws share: hands each block's part of `z` and of `info` to `stepper` (thrust,
+/// then roll, pitch, yaw) and writes each result back into `z`.
+pub fn step_blocks<S: BlockStep>(z: &mut Parameters, info: &Information, stepper: &mut S) {
+    let thrust = stepper.step::<1>(BlockId::Thrust, 0, thrust_part(z), &info.thrust);
+    z[0] = thrust[0];
+    for (j, block) in [BlockId::Roll, BlockId::Pitch, BlockId::Yaw].into_iter().enumerate() {
+        let offset = rotational_offset(j);
+        let next = stepper.step::<2>(block, offset, rotational_part(z, j), &info.rotational[j]);
+        z.fixed_rows_mut::<2>(offset).copy_from(&next);
     }
 }
 
