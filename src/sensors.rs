@@ -324,8 +324,6 @@ pub struct SensorSuite {
     accel_offset_sensor_m_s2: Vector3<f64>,
     latest: Measurements,
     have: [bool; 3],
-    /// True when an IMU sample arrived in the last step.
-    pub imu_sampled: bool,
 }
 
 impl SensorSuite {
@@ -381,7 +379,6 @@ impl SensorSuite {
                 complete: false,
             },
             have: [false; 3],
-            imu_sampled: false,
         })
     }
 
@@ -397,7 +394,6 @@ impl SensorSuite {
 
     /// Advances every sensor with the true state after a physics step.
     pub fn step(&mut self, truth: &RigidState) {
-        self.imu_sampled = false;
         if let Some(sample) = self.imu.step(truth, self.gravity_m_s2) {
             self.latest.gyro_body_rad_s = sample.gyro_body_rad_s(&self.sensor_from_body) - self.gyro_bias_body_rad_s;
             self.latest.accel_body_m_s2 = self
@@ -405,7 +401,6 @@ impl SensorSuite {
                 .inverse_transform_vector(&(sample.accel_sensor_m_s2 - self.accel_offset_sensor_m_s2));
             self.latest.filter_world_from_body = self.filter.update(&sample).world_from_body;
             self.have[0] = true;
-            self.imu_sampled = true;
         }
         if let Some(frame) = self.mocap.step(truth) {
             self.latest.position_world_m = frame.position_world_m;

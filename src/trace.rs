@@ -35,11 +35,13 @@ pub struct Trace {
     pub reference_position_world_m: Vec<[f64; 3]>,
     /// True body rates [rad/s].
     pub rates_true_body_rad_s: Vec<[f64; 3]>,
-    /// Latest gyro measurement [rad/s], sensor axes (NaN until the first sample).
+    /// Latest gyro measurement [rad/s], body frame (mounting rotation and bias calibration undone; NaN until the
+    /// first sample).
     pub gyro_body_rad_s: Vec<[f64; 3]>,
     /// True specific force at the centre of mass [m/s²], body frame.
     pub specific_force_true_body_m_s2: Vec<[f64; 3]>,
-    /// Latest accelerometer measurement [m/s²], sensor axes (NaN until the first sample).
+    /// Latest accelerometer measurement [m/s²], body frame (mounting rotation and offset calibration undone; NaN
+    /// until the first sample).
     pub accel_body_m_s2: Vec<[f64; 3]>,
     /// Inputs commanded by the flight controller plus injected excitation `(U1, U2, U3 [N], U4 [N·m])`.
     pub inputs_commanded: Vec<[f64; 4]>,

@@ -1,5 +1,4 @@
-//! Every shipped Monte Carlo study (`studies/*.yaml`) runs and meets its aggregate expectations — one test each —
-//! and its base scenario, flown once, meets its own `expect:` entries too.
+//! Every shipped Monte Carlo study (`studies/*.yaml`) runs and meets its aggregate expectations — one test each.
 
 #![allow(clippy::unwrap_used, reason = "integration test: a panic is the failure report")]
 

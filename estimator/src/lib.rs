@@ -108,7 +108,7 @@ impl BlockId {
     /// All blocks in order (thrust, roll, pitch, yaw); index i of every per-block array refers to `ALL[i]`.
     pub const ALL: [BlockId; BLOCK_COUNT] = [BlockId::Thrust, BlockId::Roll, BlockId::Pitch, BlockId::Yaw];
 
-    /// Stable lower-case name: `"thrust"`, `"roll"`, `"pitch"`, `"yaw"` (for recording paths and reports).
+    /// Stable lower-case name: `"thrust"`, `"roll"`, `"pitch"`, `"yaw"` (for reports and logs).
     pub fn name(self) -> &'static str {
         match self {
             BlockId::Thrust => "thrust",

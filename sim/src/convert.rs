@@ -1,6 +1,7 @@
 //! Conversions between rapier's math types (glam, via `glamx`) and nalgebra.
 //!
-//! This is the only module that names rapier's math types; everything public in quadest-sim uses nalgebra.
+//! The vehicle code names rapier's math types only here (`bench`, the rapier-only benchmark scene, has its own);
+//! everything public in quadest-sim uses nalgebra.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rapier3d::math::{Rotation, Vector};

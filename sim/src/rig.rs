@@ -65,9 +65,7 @@ impl RigConfig {
 /// What a rig commanded and what its rotors made, for one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigStep {
-    /// Inputs the controller commanded (before injected excitation) `(U1, U2, U3 [N], U4 [N·m])`.
-    pub controller_inputs: Vector4<f64>,
-    /// Commanded inputs including the injected excitation: what the flight controller sends to the mixer and
+    /// Inputs the controller commanded plus the injected excitation `(U1, U2, U3 [N], U4 [N·m])`: what the flight controller sends to the mixer and
     /// what an estimator fed "commanded" inputs sees.
     pub commanded_inputs: Vector4<f64>,
     /// What the rotors made (applied inputs, thrusts, speeds, saturation).
@@ -81,7 +79,6 @@ pub struct Rig {
     rotors: Rotors,
     controller: Controller,
     dt_s: f64,
-    last: Option<RigStep>,
     aero: AeroConfig,
     thrust_coefficient_n_per_rad2_s2: f64,
     last_aero: AeroWrench,
@@ -107,7 +104,6 @@ impl Rig {
             rotors,
             controller,
             dt_s: world.dt_s(),
-            last: None,
             aero: config.aero.clone(),
             thrust_coefficient_n_per_rad2_s2: config.rotors.thrust_coefficient_n_per_rad2_s2,
             last_aero: AeroWrench::default(),
@@ -137,11 +133,6 @@ impl Rig {
     /// The rotors (e.g. to degrade one in an event).
     pub fn rotors_mut(&mut self) -> &mut Rotors {
         &mut self.rotors
-    }
-
-    /// What happened in the last call to [`Rig::command`].
-    pub fn last(&self) -> Option<&RigStep> {
-        self.last.as_ref()
     }
 
     /// The aerodynamic wrench of the last step (zero when every effect is off).
@@ -174,8 +165,7 @@ impl Rig {
         external_force_world_n: &Vector3<f64>,
         wind_world_m_s: &Vector3<f64>,
     ) -> Result<RigStep, RigError> {
-        let controller_inputs = self.controller.step(nav, setpoint);
-        let commanded_inputs = controller_inputs + injected;
+        let commanded_inputs = self.controller.step(nav, setpoint) + injected;
         let rotors = self.rotors.step(&commanded_inputs, self.dt_s);
         let arm = world.params(self.id)?.arm_length_m;
         let mut wrench = wrench_from_inputs(&rotors.applied_inputs, arm);
@@ -195,9 +185,7 @@ impl Rig {
             wrench.torque_body_nm += self.last_aero.torque_body_nm;
         }
         world.set_wrench(self.id, wrench)?;
-        let step = RigStep { controller_inputs, commanded_inputs, rotors };
-        self.last = Some(step);
-        Ok(step)
+        Ok(RigStep { commanded_inputs, rotors })
     }
 }
 

@@ -49,12 +49,6 @@ impl RigidState {
         self.world_from_body.inverse_transform_vector(&(self.acceleration_world_m_s2 - gravity_world))
     }
 
-    /// ZYX Euler angles `(roll φ, pitch θ, yaw ψ)` [rad], for reporting and the paper-form regressor only.
-    pub fn euler_rpy_rad(&self) -> Vector3<f64> {
-        let (roll, pitch, yaw) = self.world_from_body.euler_angles();
-        Vector3::new(roll, pitch, yaw)
-    }
-
     /// True when every component is finite (no NaN or infinity).
     pub fn is_finite(&self) -> bool {
         self.position_world_m.iter().all(|v| v.is_finite())
