@@ -39,7 +39,7 @@ const RECORDING_PAIRS_PER_ROUND: usize = 3;
 fn fly_and_record(scenario: &Scenario, options: RunOptions, path: &std::path::Path) -> Result<(), String> {
     let mut writer =
         crate::recording::RrdWriter::for_scenario(path, scenario, BENCH_SCENARIO).map_err(|e| e.to_string())?;
-    let result = crate::recording::run_recorded(scenario, options, &mut writer).map_err(|e| e.to_string())?;
+    let result = crate::runner::run_recorded(scenario, options, &mut writer).map_err(|e| e.to_string())?;
     writer.finish(&result.trace, &result.outcome.to_string()).map(drop).map_err(|e| e.to_string())
 }
 

@@ -18,7 +18,7 @@ use std::path::Path;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use quadest_estimator::{Inputs, Sample};
 
-use crate::runner::LogRow;
+use crate::outcome::LogRow;
 
 /// Time column [s].
 pub const TIME_COLUMN: &str = "t_s";

@@ -15,6 +15,7 @@ pub mod flightlog;
 pub mod import;
 pub mod mc;
 pub mod metric;
+pub mod outcome;
 pub mod plausibility;
 pub mod recording;
 pub mod replay;

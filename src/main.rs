@@ -5,7 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use quadest::runner::{self, RunOptions, RunResult};
+use quadest::outcome::{Outcome, RunResult};
+use quadest::runner::{self, RunOptions};
 use quadest::scenario::{Scenario, ScenarioError};
 use quadest::summary;
 
@@ -379,7 +380,7 @@ fn fly_with(
     // Not enough memory for the trace is the environment's limit (exit 3), found before flying.
     quadest::scenario::limits::check_memory(scenario).map_err(|e| anyhow::anyhow!("{}: {e}", scenario.name))?;
     let result = match writer {
-        Some(writer) => quadest::recording::run_recorded(scenario, options, writer),
+        Some(writer) => quadest::runner::run_recorded(scenario, options, writer),
         None => runner::run(scenario, options),
     }
     .map_err(|e| match e {
@@ -388,7 +389,7 @@ fn fly_with(
     })
     .with_context(|| format!("running scenario {}", scenario.name))?;
     let verdicts = summary::evaluate(scenario, &result);
-    let passed = result.outcome == runner::Outcome::Completed
+    let passed = result.outcome == Outcome::Completed
         && verdicts.iter().all(|v| v.passed)
         && quadest::soundness::problems(&result).is_empty();
     Ok((result, verdicts, passed))
@@ -561,7 +562,7 @@ fn cmd_check(dir: &Path, junit: Option<&Path>) -> Result<u8> {
                     } else {
                         failed += 1;
                         let reasons: Vec<String> = std::iter::once(&result.outcome)
-                            .filter(|o| **o != runner::Outcome::Completed)
+                            .filter(|o| **o != Outcome::Completed)
                             .map(|o| o.to_string())
                             .chain(verdicts.iter().filter(|v| !v.passed).map(|v| v.message.clone()))
                             .chain(problems.iter().cloned())

@@ -430,15 +430,16 @@ impl RrdWriter {
     /// # Errors
     /// As [`Self::start`].
     pub fn for_scenario(path: &Path, scenario: &crate::scenario::Scenario, yaml: &str) -> Result<Self, RecordingError> {
-        let meta = crate::runner::recording_meta(scenario, yaml);
+        let meta = scenario_meta(scenario, yaml);
         // Events may move the truth later; the band around the initial truth still frames the convergence.
-        let initial = crate::runner::initial_truth(&scenario.vehicle).map(|t| (t, t));
-        let names = crate::runner::estimator_names(scenario);
+        let initial: [f64; 7] = scenario.vehicle.model_params().into();
+        let initial = initial.map(|t| (t, t));
+        let names: Vec<String> = scenario.estimators.iter().map(|e| e.name.clone()).collect();
         Self::start_with_truth(path, &meta, &names, expected_samples(scenario), Some(initial))
     }
 
     /// Sets the markdown shown as the recording's `summary` document (default: what the trace alone gives,
-    /// [`run_markdown`] is the printed summary's); [`run_recorded`] sets it from the run.
+    /// [`run_markdown`] is the printed summary's); [`crate::runner::run_recorded`] sets it from the run.
     pub fn set_summary(&mut self, markdown: String) {
         self.summary = Some(markdown);
     }
@@ -538,22 +539,19 @@ impl RrdWriter {
     }
 }
 
-/// Flies `scenario` (already validated) with trace capture on, handing the growing trace to
-/// [`RrdWriter::progress`], and gives the writer the run's summary ([`RrdWriter::set_summary`]); then pass the
-/// result's trace to [`RrdWriter::finish`].
-///
-/// # Errors
-/// The run's error: the writer is then dropped by the caller and leaves no file.
-pub fn run_recorded(
-    scenario: &crate::scenario::Scenario,
-    options: crate::runner::RunOptions,
-    writer: &mut RrdWriter,
-) -> Result<crate::runner::RunResult, crate::runner::RunError> {
-    let options = crate::runner::RunOptions { record: true, ..options };
-    let result = crate::runner::run_observed(scenario, options, &mut |trace| writer.progress(trace))?;
-    let verdicts = crate::summary::evaluate(scenario, &result);
-    writer.set_summary(run_markdown(scenario, &result, &verdicts));
-    Ok(result)
+/// What a recording of `scenario` (whose file text is `yaml`) shows before it is flown: name, text, seed and the
+/// vehicle's rotor positions; the outcome is left empty for the run to fill in.
+fn scenario_meta(scenario: &crate::scenario::Scenario, yaml: &str) -> RecordingMeta {
+    let rotors = quadest_sim::rotor::Mixer::new(&scenario.rotors, scenario.vehicle.arm_length_m);
+    RecordingMeta {
+        scenario_name: scenario.name.clone(),
+        scenario_yaml: yaml.to_owned(),
+        seed: scenario.seed,
+        outcome: String::new(),
+        // A validated scenario always has a mixer; without one the drawing falls back to the body box.
+        rotor_positions_body_m: rotors.map_or([[0.0; 3]; 4], |m| m.rotor_positions_body_m().map(|p| p.into())),
+        arm_length_m: scenario.vehicle.arm_length_m,
+    }
 }
 
 /// Samples a recording of `scenario` holds when it flies its whole duration (one per recording period, the

@@ -15,7 +15,7 @@ use quadest_estimator::Estimator;
 use serde::Deserialize;
 
 use crate::flightlog::{FlightLog, format_f64, write_atomically};
-use crate::runner::{EstimatePoint, EstimatorRun};
+use crate::outcome::{EstimatePoint, EstimatorRun};
 use crate::scenario::{EstimatorSpec, ScenarioError};
 use crate::trace::{EstimatorTrace, Trace};
 

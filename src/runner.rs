@@ -22,49 +22,9 @@ use quadest_sim::world::{InitialState, World, WorldConfig};
 
 use crate::scenario::{AttitudeSource, EventSpec, Feedback, InputSource, Scenario};
 use crate::sensors::SensorSuite;
+use crate::outcome::{EstimatePoint, EstimatorRun, FlightStats, LogRow, Outcome, RunResult};
+use crate::recording::RrdWriter;
 use crate::trace::{EstimatorTrace, Trace};
-
-/// How a flight ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Outcome {
-    /// Flew the whole duration.
-    Completed,
-    /// Hit the ground too hard or flipped.
-    Crashed {
-        /// When [s].
-        time_s: f64,
-        /// What happened.
-        reason: String,
-    },
-    /// The state became non-finite or left the arena.
-    Diverged {
-        /// When [s].
-        time_s: f64,
-        /// What happened.
-        reason: String,
-    },
-}
-
-impl Outcome {
-    /// `completed`, `crashed` or `diverged`.
-    pub fn label(&self) -> &'static str {
-        match self {
-            Outcome::Completed => "completed",
-            Outcome::Crashed { .. } => "crashed",
-            Outcome::Diverged { .. } => "diverged",
-        }
-    }
-}
-
-impl std::fmt::Display for Outcome {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Outcome::Completed => write!(f, "completed"),
-            Outcome::Crashed { time_s, reason } => write!(f, "crashed at t = {time_s:.3} s: {reason}"),
-            Outcome::Diverged { time_s, reason } => write!(f, "diverged at t = {time_s:.3} s: {reason}"),
-        }
-    }
-}
 
 /// Why a scenario could not be run at all (as opposed to a flight that crashed).
 #[derive(Debug, thiserror::Error)]
@@ -75,78 +35,6 @@ pub enum RunError {
     /// A flight log was asked for but the estimators do not all see the same samples.
     #[error("a flight log needs every estimator to share rate_hz, inputs and attitude ({0})")]
     LogNeedsCommonSamples(String),
-}
-
-/// Estimates at one estimator tick.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EstimatePoint {
-    /// Time [s].
-    pub time_s: f64,
-    /// Estimate a1…a7.
-    pub estimate: [f64; 7],
-    /// Truth a1…a7 at that time.
-    pub truth: [f64; 7],
-}
-
-/// Everything one estimator did over a flight.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EstimatorRun {
-    /// Name from the scenario.
-    pub name: String,
-    /// Law name.
-    pub law: String,
-    /// Estimates at every tick while airborne.
-    pub history: Vec<EstimatePoint>,
-    /// Final λmin per block.
-    pub lambda_min: [f64; 4],
-    /// Final relative standard error of each parameter's least-squares estimate from the monitor's data [1]
-    /// (the scale-free verdict's measure; `ExcitationReport::relative_standard_error`), infinite before the
-    /// monitor has enough data.
-    pub relative_standard_error: [f64; 7],
-    /// Which verdict decides "excited" for this estimator.
-    pub criterion: quadest_estimator::ExcitationCriterion,
-    /// When each block first exceeded its threshold [s].
-    pub first_excited_s: [Option<f64>; 4],
-    /// True when the estimate became non-finite (the estimator diverged); updates stopped there.
-    pub diverged: bool,
-    /// Samples that updated the law (the first sample after a start or a gap only primes the filters).
-    pub updates: u64,
-}
-
-/// Tracking and actuation figures of a flight.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FlightStats {
-    /// Flown duration [s].
-    pub duration_s: f64,
-    /// RMS position error against the reference [m].
-    pub rms_tracking_error_m: f64,
-    /// Largest position error [m].
-    pub max_tracking_error_m: f64,
-    /// Time spent with any mixer saturation [s].
-    pub saturation_s: f64,
-    /// Of which with the yaw torque reduced [s].
-    pub saturation_yaw_s: f64,
-    /// Of which with the roll/pitch torques reduced [s].
-    pub saturation_roll_pitch_s: f64,
-    /// Of which with the collective thrust clamped [s].
-    pub saturation_collective_s: f64,
-    /// Peak speed [m/s].
-    pub peak_speed_m_s: f64,
-}
-
-/// Result of one run.
-#[derive(Debug, Clone)]
-pub struct RunResult {
-    /// How the flight ended.
-    pub outcome: Outcome,
-    /// Flight figures.
-    pub stats: FlightStats,
-    /// One entry per estimator, in scenario order.
-    pub estimators: Vec<EstimatorRun>,
-    /// Recorded signals.
-    pub trace: Trace,
-    /// Samples fed to the estimators, when [`RunOptions::capture_log`] was set.
-    pub log: Vec<LogRow>,
 }
 
 struct EstimatorSlot {
@@ -218,19 +106,6 @@ pub struct RunOptions {
     /// Keep every sample fed to the estimators ([`RunResult::log`]), for flight-log export. Needs every estimator
     /// to share one rate and one input and attitude source (they then see identical samples).
     pub capture_log: bool,
-}
-
-/// One estimator sample as fed, with what the simulator knew at that instant (for flight-log export).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LogRow {
-    /// The sample every estimator was fed.
-    pub sample: Sample,
-    /// Mocap position [m], world frame.
-    pub position_world_m: Vector3<f64>,
-    /// Truth a1…a7.
-    pub truth: [f64; 7],
-    /// Each estimator's estimate after this sample (scenario order; NaN once diverged).
-    pub estimates: Vec<[f64; 7]>,
 }
 
 /// Physics settings that flights sharing one world must agree on.
@@ -700,26 +575,6 @@ impl<'s> Flight<'s> {
     }
 }
 
-/// What a recording of `scenario` (whose file text is `yaml`) shows before it is flown: name, text, seed and the
-/// vehicle's rotor positions; the outcome is left empty for the run to fill in.
-pub fn recording_meta(scenario: &Scenario, yaml: &str) -> crate::trace::RecordingMeta {
-    let rotors = quadest_sim::rotor::Mixer::new(&scenario.rotors, scenario.vehicle.arm_length_m);
-    crate::trace::RecordingMeta {
-        scenario_name: scenario.name.clone(),
-        scenario_yaml: yaml.to_owned(),
-        seed: scenario.seed,
-        outcome: String::new(),
-        // A validated scenario always has a mixer; without one the drawing falls back to the body box.
-        rotor_positions_body_m: rotors.map_or([[0.0; 3]; 4], |m| m.rotor_positions_body_m().map(|p| p.into())),
-        arm_length_m: scenario.vehicle.arm_length_m,
-    }
-}
-
-/// Names of the scenario's estimators, in the order of the run's trace.
-pub fn estimator_names(scenario: &Scenario) -> Vec<String> {
-    scenario.estimators.iter().map(|e| e.name.clone()).collect()
-}
-
 /// Flies `scenario` (already validated) once, alone in its world.
 pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult, RunError> {
     run_observed(scenario, options, &mut |_| {})
@@ -795,7 +650,16 @@ fn fly_batch(
     Ok(flights.into_iter().map(Flight::finish).collect())
 }
 
-/// Ground-truth parameters of the scenario's vehicle before any event.
-pub fn initial_truth(vehicle: &VehicleParams) -> [f64; 7] {
-    vehicle.model_params().into()
+/// Flies `scenario` (already validated) with trace capture on, handing the growing trace to
+/// [`RrdWriter::progress`], and gives the writer the run's summary ([`RrdWriter::set_summary`]); then pass the
+/// result's trace to [`RrdWriter::finish`].
+///
+/// # Errors
+/// The run's error: the writer is then dropped by the caller and leaves no file.
+pub fn run_recorded(scenario: &Scenario, options: RunOptions, writer: &mut RrdWriter) -> Result<RunResult, RunError> {
+    let options = RunOptions { record: true, ..options };
+    let result = run_observed(scenario, options, &mut |trace| writer.progress(trace))?;
+    let verdicts = crate::summary::evaluate(scenario, &result);
+    writer.set_summary(crate::recording::run_markdown(scenario, &result, &verdicts));
+    Ok(result)
 }

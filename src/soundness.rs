@@ -5,7 +5,7 @@
 //! `quadest run`, `check` and `replay` print the list after the summary (`UNSOUND …` lines) and exit 1 when it is
 //! not empty.
 
-use crate::runner::{EstimatorRun, RunResult};
+use crate::outcome::{EstimatorRun, RunResult};
 use crate::trace::Trace;
 
 /// What makes `result` unusable, one message per problem (empty when the run is sound).
@@ -62,7 +62,7 @@ pub fn estimator_problems(estimators: &[EstimatorRun]) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::runner::EstimatePoint;
+    use crate::outcome::EstimatePoint;
 
     fn run(history: Vec<EstimatePoint>, lambda_min: [f64; 4], diverged: bool) -> EstimatorRun {
         let history_len = history.len();

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use crate::metric;
-use crate::runner::{EstimatorRun, Outcome, RunResult};
+use crate::outcome::{EstimatorRun, Outcome, RunResult};
 use crate::scenario::{Expectation, Scenario};
 
 /// Time from which the error of parameter `i` ([`metric::error_fraction`]) stays within `tolerance` (a fraction)
@@ -19,7 +19,7 @@ pub fn time_to_stay_within(run: &EstimatorRun, i: usize, tolerance: f64) -> Opti
 pub fn time_to_stay_within_floor(run: &EstimatorRun, i: usize, tolerance: f64, scale_floor: f64) -> Option<f64> {
     let last = run.history.last()?;
     let error =
-        |p: &crate::runner::EstimatePoint| metric::error_fraction_with_floor(i, p.estimate[i], p.truth[i], scale_floor);
+        |p: &crate::outcome::EstimatePoint| metric::error_fraction_with_floor(i, p.estimate[i], p.truth[i], scale_floor);
     let outside = |err: f64| err.is_nan() || err > tolerance;
     if outside(error(last)) {
         return None;
@@ -266,7 +266,7 @@ fn evaluate_one(expectation: &Expectation, scenario: &Scenario, result: &RunResu
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::runner::EstimatePoint;
+    use crate::outcome::EstimatePoint;
 
     /// A 5 kg vehicle (a1 = 0.2) whose a1 estimate ends at 0.1959, having been 10 % off until 1 s, and whose a7
     /// (truth 0) ends at 0.01.

@@ -42,7 +42,7 @@ fn a_crash_stops_the_flight_early_and_keeps_what_was_computed() {
     let s = quadest::scenario::Scenario::from_yaml(FALL, "fall.yaml").unwrap();
     let r = quadest::runner::run(&s, quadest::runner::RunOptions { run_seed: 0, record: true, capture_log: false })
         .unwrap();
-    let quadest::runner::Outcome::Crashed { time_s, reason } = &r.outcome else {
+    let quadest::outcome::Outcome::Crashed { time_s, reason } = &r.outcome else {
         panic!("expected a crash, got {}", r.outcome);
     };
     // Free fall from 3 m under the payload takes about 0.8 s after the event at 1 s.
@@ -67,7 +67,7 @@ events:
     let s = quadest::scenario::Scenario::from_yaml(text, "flip.yaml").unwrap();
     let r = quadest::runner::run(&s, quadest::runner::RunOptions::default()).unwrap();
     match &r.outcome {
-        quadest::runner::Outcome::Crashed { reason, .. } => assert!(reason.contains("flipped"), "{reason}"),
+        quadest::outcome::Outcome::Crashed { reason, .. } => assert!(reason.contains("flipped"), "{reason}"),
         other => panic!("expected a flip, got {other}"),
     }
 }

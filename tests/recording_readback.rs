@@ -494,7 +494,7 @@ fn a_scenario_recorded_while_flying_reads_back_whole() {
     let yaml = quadest::scenario::DEFAULT_SCENARIO_YAML;
     let mut writer = recording::RrdWriter::for_scenario(&path, &scenario, yaml).unwrap();
     let options = RunOptions { run_seed: scenario.seed, ..RunOptions::default() };
-    let result = recording::run_recorded(&scenario, options, &mut writer).unwrap();
+    let result = quadest::runner::run_recorded(&scenario, options, &mut writer).unwrap();
     assert_eq!(result.trace.len(), expected, "a completed flight gives the expected samples");
     writer.finish(&result.trace, &result.outcome.to_string()).unwrap();
 

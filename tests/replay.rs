@@ -11,7 +11,8 @@ use std::process::{Command, Output};
 
 use quadest::flightlog::{self, FlightLog, ReadOptions};
 use quadest::replay::{self, GravitySource};
-use quadest::runner::{EstimatorRun, RunOptions, run};
+use quadest::outcome::EstimatorRun;
+use quadest::runner::{RunOptions, run};
 use quadest::scenario::Scenario;
 
 const QUADEST: &str = env!("CARGO_BIN_EXE_quadest");

@@ -5,7 +5,8 @@
 
 use std::path::PathBuf;
 
-use quadest::runner::{Outcome, RunOptions, run};
+use quadest::outcome::Outcome;
+use quadest::runner::{RunOptions, run};
 use quadest::scenario::Scenario;
 use quadest::summary::{evaluate, render};
 
@@ -54,7 +55,7 @@ scenario_tests! {
 }
 
 /// The time from which each estimator's parameter `i` stays within `tolerance` (fraction), per estimator.
-fn convergence_times(result: &quadest::runner::RunResult, i: usize, tolerance: f64) -> Vec<(String, Option<f64>)> {
+fn convergence_times(result: &quadest::outcome::RunResult, i: usize, tolerance: f64) -> Vec<(String, Option<f64>)> {
     result.estimators.iter().map(|e| (e.name.clone(), quadest::summary::time_to_stay_within(e, i, tolerance))).collect()
 }
 
@@ -180,7 +181,7 @@ fn same_seed_gives_bit_identical_runs() {
 }
 
 /// RMS of the trace's tracking error over `[from_s, to_s)` [m].
-fn rms_tracking_m(result: &quadest::runner::RunResult, from_s: f64, to_s: f64) -> f64 {
+fn rms_tracking_m(result: &quadest::outcome::RunResult, from_s: f64, to_s: f64) -> f64 {
     let t = &result.trace;
     let errors: Vec<f64> = t
         .time_s
@@ -193,7 +194,7 @@ fn rms_tracking_m(result: &quadest::runner::RunResult, from_s: f64, to_s: f64) -
 }
 
 /// The time after `from_s` from which the 1 s running RMS tracking error stays below `bound_m` [s after `from_s`].
-fn recovery_s(result: &quadest::runner::RunResult, from_s: f64, bound_m: f64) -> Option<f64> {
+fn recovery_s(result: &quadest::outcome::RunResult, from_s: f64, bound_m: f64) -> Option<f64> {
     let t = &result.trace;
     let end = *t.time_s.last()?;
     let mut last_bad = from_s;
@@ -300,7 +301,7 @@ fn turbulence_is_deterministic_per_seed() {
 fn the_motor_lag_bank_finds_the_motor_time_constant() {
     let (scenario, _) = Scenario::from_file(&scenario_path("motor-lag-bank")).unwrap();
     let r = run(&scenario, RunOptions { run_seed: scenario.seed, record: false, ..Default::default() }).unwrap();
-    let score = |e: &quadest::runner::EstimatorRun| (1..5).map(|i| e.relative_standard_error[i]).fold(0.0, f64::max);
+    let score = |e: &quadest::outcome::EstimatorRun| (1..5).map(|i| e.relative_standard_error[i]).fold(0.0, f64::max);
     let (best, spec) =
         r.estimators.iter().zip(&scenario.estimators).min_by(|a, b| score(a.0).total_cmp(&score(b.0))).unwrap();
     let tau = spec.rotor_model.unwrap().motor_time_constant_s;

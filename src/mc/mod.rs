@@ -13,11 +13,11 @@
 //! resumed study gives the same summary as an uninterrupted one).
 
 pub mod files;
-pub mod spec;
 pub mod stats;
 pub mod summary_rrd;
 
-pub use spec::{AggregateExpectation, Distribution, MonteCarloSpec};
+pub use crate::scenario::monte_carlo::{AggregateExpectation, CURVE_INTERVAL_S, Distribution, MonteCarloSpec};
+use crate::scenario::monte_carlo::{CheckedStudy, set_numeric_field};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -26,15 +26,14 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::metric::error_fraction;
-use crate::runner::{BATCH_SPACING_M, Outcome, RunOptions, RunResult, run_batch};
+use crate::outcome::{Outcome, RunResult};
+use crate::runner::{BATCH_SPACING_M, RunOptions, run_batch};
 use crate::scenario::Scenario;
 use crate::summary::time_to_stay_within;
 
 /// Runs flown together in one rapier world.
 pub const BATCH_SIZE: u64 = 32;
 
-/// Interval of the stored error curves [s].
-pub const CURVE_INTERVAL_S: f64 = 0.5;
 
 /// Why a study could not be set up or its files handled.
 #[derive(Debug, thiserror::Error)]
@@ -162,54 +161,10 @@ impl Study {
         path: &str,
         runs_override: Option<u64>,
     ) -> Result<Self, StudyError> {
-        let spec = scenario.monte_carlo.clone().ok_or_else(|| StudyError::NoMonteCarlo(path.to_owned()))?;
-        let invalid = |field: String, reason: String| StudyError::Invalid { path: path.to_owned(), field, reason };
-        let mut materialised = scenario.clone();
-        materialised.sensors.imu = Some(scenario.sensors.imu_base());
-        materialised.sensors.mocap = Some(scenario.sensors.mocap_base());
-        materialised.monte_carlo = None;
-        let mut base_value = serde_json::to_value(&materialised)
-            .map_err(|e| invalid("vary".into(), format!("cannot address the scenario's fields: {e}")))?;
-        for (field, dist) in &spec.vary {
-            let at = format!("vary.{field:?}");
-            if field.starts_with("physics.") || field == "seed" || field.starts_with("monte_carlo") {
-                return Err(invalid(at, "physics settings, the seed and monte_carlo itself cannot vary".into()));
-            }
-            dist.validate().map_err(|r| invalid(at.clone(), r))?;
-            spec::numeric_field(&mut base_value, field).map_err(|r| invalid(at, r))?;
-        }
-        let names: std::collections::HashSet<&str> = scenario.estimators.iter().map(|e| e.name.as_str()).collect();
-        for (i, e) in spec.expect.iter().enumerate() {
-            let at = format!("expect[{i}]");
-            match e {
-                AggregateExpectation::ShareWithin { estimator, min_share, tolerance_percent, .. } => {
-                    if !names.contains(estimator.as_str()) {
-                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
-                    }
-                    if !(0.0..=1.0).contains(min_share) || tolerance_percent.is_nan() || *tolerance_percent <= 0.0 {
-                        return Err(invalid(at, "needs 0 ≤ min_share ≤ 1 and tolerance_percent > 0".into()));
-                    }
-                }
-                AggregateExpectation::MedianErrorBelow { estimator, percent, .. } => {
-                    if !names.contains(estimator.as_str()) {
-                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
-                    }
-                    if percent.is_nan() || *percent <= 0.0 {
-                        return Err(invalid(at, "needs percent > 0".into()));
-                    }
-                }
-                AggregateExpectation::MaxFailureShare { max_share } => {
-                    if !(0.0..=1.0).contains(max_share) {
-                        return Err(invalid(at, "needs 0 ≤ max_share ≤ 1".into()));
-                    }
-                }
-            }
-        }
-        let runs = runs_override.unwrap_or(spec.runs);
-        crate::scenario::limits::check_mc_runs("runs", runs).map_err(|(field, reason)| invalid(field, reason))?;
-        let points = (scenario.duration_s / CURVE_INTERVAL_S + 1e-9).floor() as usize;
-        crate::scenario::limits::check_study_size("runs", runs, scenario.estimators.len(), spec.vary.len(), points)
-            .map_err(|(field, reason)| invalid(field, reason))?;
+        let checked = scenario.monte_carlo.as_ref().ok_or_else(|| StudyError::NoMonteCarlo(path.to_owned()))?;
+        let CheckedStudy { spec, runs, materialised, base_value } = checked
+            .check(scenario, runs_override)
+            .map_err(|(field, reason)| StudyError::Invalid { path: path.to_owned(), field, reason })?;
         Ok(Self {
             master_seed: spec.master_seed.unwrap_or(scenario.seed),
             scenario: materialised,
@@ -245,7 +200,7 @@ impl Study {
             let mut rng = quadest_sim::rng::stream(seed, &format!("monte_carlo/vary/{field}"));
             let x = dist.sample(&mut rng);
             values.push(x);
-            if let Err(e) = spec::set_numeric_field(&mut value, field, x)
+            if let Err(e) = set_numeric_field(&mut value, field, x)
                 && problem.is_none()
             {
                 problem = Some(e);

@@ -10,7 +10,7 @@ use crate::trace::Trace;
 /// The summary of a flown run (from [`crate::summary`]'s rows and verdicts, the same numbers as `quadest run`).
 pub fn run_markdown(
     scenario: &crate::scenario::Scenario,
-    result: &crate::runner::RunResult,
+    result: &crate::outcome::RunResult,
     verdicts: &[crate::summary::Verdict],
 ) -> String {
     let mut out = String::new();

@@ -9,6 +9,7 @@ mod estimators;
 mod expect;
 mod in_the_loop;
 pub mod limits;
+pub mod monte_carlo;
 pub mod yaml_guard;
 
 pub use estimators::{AttitudeSource, EstimatorSpec, GainSpec, InputSource, LawSpec, RegressorSpec, TranslationalSpec};
@@ -317,7 +318,7 @@ pub struct Scenario {
     pub aero: quadest_sim::aero::AeroConfig,
     /// Monte Carlo study settings (used by `quadest mc`; ignored by `quadest run`).
     #[serde(default)]
-    pub monte_carlo: Option<crate::mc::MonteCarloSpec>,
+    pub monte_carlo: Option<monte_carlo::MonteCarloSpec>,
 }
 
 impl Scenario {
@@ -447,13 +448,8 @@ impl Scenario {
                 .map_err(|(field, reason)| invalid(&format!("expect[{i}].{field}"), reason))?;
         }
         limits::check(self).map_err(|(field, reason)| invalid(&field, reason))?;
-        if self.monte_carlo.is_some() {
-            crate::mc::Study::new(self, "", path, None).map_err(|e| match e {
-                crate::mc::StudyError::Invalid { field, reason, .. } => {
-                    invalid(&format!("monte_carlo.{field}"), reason)
-                }
-                e => invalid("monte_carlo", e.to_string()),
-            })?;
+        if let Some(study) = &self.monte_carlo {
+            study.check(self, None).map_err(|(field, reason)| invalid(&format!("monte_carlo.{field}"), reason))?;
         }
         Ok(())
     }

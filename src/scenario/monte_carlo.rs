@@ -9,7 +9,7 @@ use rand_distr::Distribution as _;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::ParamName;
+use super::{ParamName, Scenario};
 
 /// A distribution of one numeric field, written as a one-key mapping: `{uniform: [0.2, 0.3]}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -214,4 +214,79 @@ pub fn set_numeric_field(value: &mut serde_json::Value, path: &str, x: f64) -> R
             .ok_or_else(|| format!("{path}: sampled value {x} is not finite"))?
     };
     Ok(())
+}
+
+/// Interval of the stored error curves [s].
+pub const CURVE_INTERVAL_S: f64 = 0.5;
+
+/// A study block checked against its base scenario (what [`MonteCarloSpec::check`] returns).
+#[derive(Debug, Clone)]
+pub struct CheckedStudy {
+    /// The block.
+    pub spec: MonteCarloSpec,
+    /// Total number of runs (the override, else `runs`).
+    pub runs: u64,
+    /// The base scenario with every sensor setting spelled out (so paths under it exist) and no `monte_carlo:`.
+    pub materialised: Scenario,
+    /// `materialised` as a JSON value, the document the `vary:` paths address.
+    pub base_value: serde_json::Value,
+}
+
+impl MonteCarloSpec {
+    /// Checks the block against its base `scenario` (every `vary:` path exists and may vary, every distribution and
+    /// expectation is valid, the study fits the limits), with `runs_override` in place of `runs` when given.
+    ///
+    /// # Errors
+    /// The field inside `monte_carlo` and why.
+    pub fn check(&self, scenario: &Scenario, runs_override: Option<u64>) -> Result<CheckedStudy, (String, String)> {
+        let spec = self.clone();
+        let invalid = |field: String, reason: String| (field, reason);
+        let mut materialised = scenario.clone();
+        materialised.sensors.imu = Some(scenario.sensors.imu_base());
+        materialised.sensors.mocap = Some(scenario.sensors.mocap_base());
+        materialised.monte_carlo = None;
+        let mut base_value = serde_json::to_value(&materialised)
+            .map_err(|e| invalid("vary".into(), format!("cannot address the scenario's fields: {e}")))?;
+        for (field, dist) in &spec.vary {
+            let at = format!("vary.{field:?}");
+            if field.starts_with("physics.") || field == "seed" || field.starts_with("monte_carlo") {
+                return Err(invalid(at, "physics settings, the seed and monte_carlo itself cannot vary".into()));
+            }
+            dist.validate().map_err(|r| invalid(at.clone(), r))?;
+            numeric_field(&mut base_value, field).map_err(|r| invalid(at, r))?;
+        }
+        let names: std::collections::HashSet<&str> = scenario.estimators.iter().map(|e| e.name.as_str()).collect();
+        for (i, e) in spec.expect.iter().enumerate() {
+            let at = format!("expect[{i}]");
+            match e {
+                AggregateExpectation::ShareWithin { estimator, min_share, tolerance_percent, .. } => {
+                    if !names.contains(estimator.as_str()) {
+                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
+                    }
+                    if !(0.0..=1.0).contains(min_share) || tolerance_percent.is_nan() || *tolerance_percent <= 0.0 {
+                        return Err(invalid(at, "needs 0 ≤ min_share ≤ 1 and tolerance_percent > 0".into()));
+                    }
+                }
+                AggregateExpectation::MedianErrorBelow { estimator, percent, .. } => {
+                    if !names.contains(estimator.as_str()) {
+                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
+                    }
+                    if percent.is_nan() || *percent <= 0.0 {
+                        return Err(invalid(at, "needs percent > 0".into()));
+                    }
+                }
+                AggregateExpectation::MaxFailureShare { max_share } => {
+                    if !(0.0..=1.0).contains(max_share) {
+                        return Err(invalid(at, "needs 0 ≤ max_share ≤ 1".into()));
+                    }
+                }
+            }
+        }
+        let runs = runs_override.unwrap_or(spec.runs);
+        super::limits::check_mc_runs("runs", runs).map_err(|(field, reason)| invalid(field, reason))?;
+        let points = (scenario.duration_s / CURVE_INTERVAL_S + 1e-9).floor() as usize;
+        super::limits::check_study_size("runs", runs, scenario.estimators.len(), spec.vary.len(), points)
+            .map_err(|(field, reason)| invalid(field, reason))?;
+        Ok(CheckedStudy { spec, runs, materialised, base_value })
+    }
 }

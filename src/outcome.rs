@@ -1,0 +1,136 @@
+//! What a flight or a replay produced: the outcome, each estimator's history, the flight figures, the samples fed.
+//!
+//! The result types shared by the runner (which fills them), the replay (which fills [`EstimatorRun`]s from a log),
+//! the summary, the recording and Monte Carlo (which read them).
+
+use nalgebra::Vector3;
+use quadest_estimator::Sample;
+
+use crate::trace::Trace;
+
+/// How a flight ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Flew the whole duration.
+    Completed,
+    /// Hit the ground too hard or flipped.
+    Crashed {
+        /// When [s].
+        time_s: f64,
+        /// What happened.
+        reason: String,
+    },
+    /// The state became non-finite or left the arena.
+    Diverged {
+        /// When [s].
+        time_s: f64,
+        /// What happened.
+        reason: String,
+    },
+}
+
+impl Outcome {
+    /// `completed`, `crashed` or `diverged`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::Crashed { .. } => "crashed",
+            Outcome::Diverged { .. } => "diverged",
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Outcome::Completed => write!(f, "completed"),
+            Outcome::Crashed { time_s, reason } => write!(f, "crashed at t = {time_s:.3} s: {reason}"),
+            Outcome::Diverged { time_s, reason } => write!(f, "diverged at t = {time_s:.3} s: {reason}"),
+        }
+    }
+}
+
+/// Estimates at one estimator tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatePoint {
+    /// Time [s].
+    pub time_s: f64,
+    /// Estimate a1…a7.
+    pub estimate: [f64; 7],
+    /// Truth a1…a7 at that time.
+    pub truth: [f64; 7],
+}
+
+/// Everything one estimator did over a flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatorRun {
+    /// Name from the scenario.
+    pub name: String,
+    /// Law name.
+    pub law: String,
+    /// Estimates at every tick while airborne.
+    pub history: Vec<EstimatePoint>,
+    /// Final λmin per block.
+    pub lambda_min: [f64; 4],
+    /// Final relative standard error of each parameter's least-squares estimate from the monitor's data [1]
+    /// (the scale-free verdict's measure; `ExcitationReport::relative_standard_error`), infinite before the
+    /// monitor has enough data.
+    pub relative_standard_error: [f64; 7],
+    /// Which verdict decides "excited" for this estimator.
+    pub criterion: quadest_estimator::ExcitationCriterion,
+    /// When each block first exceeded its threshold [s].
+    pub first_excited_s: [Option<f64>; 4],
+    /// True when the estimate became non-finite (the estimator diverged); updates stopped there.
+    pub diverged: bool,
+    /// Samples that updated the law (the first sample after a start or a gap only primes the filters).
+    pub updates: u64,
+}
+
+/// Tracking and actuation figures of a flight.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlightStats {
+    /// Flown duration [s].
+    pub duration_s: f64,
+    /// RMS position error against the reference [m].
+    pub rms_tracking_error_m: f64,
+    /// Largest position error [m].
+    pub max_tracking_error_m: f64,
+    /// Time spent with any mixer saturation [s].
+    pub saturation_s: f64,
+    /// Of which with the yaw torque reduced [s].
+    pub saturation_yaw_s: f64,
+    /// Of which with the roll/pitch torques reduced [s].
+    pub saturation_roll_pitch_s: f64,
+    /// Of which with the collective thrust clamped [s].
+    pub saturation_collective_s: f64,
+    /// Peak speed [m/s].
+    pub peak_speed_m_s: f64,
+}
+
+/// Result of one run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// How the flight ended.
+    pub outcome: Outcome,
+    /// Flight figures.
+    pub stats: FlightStats,
+    /// One entry per estimator, in scenario order.
+    pub estimators: Vec<EstimatorRun>,
+    /// Recorded signals.
+    pub trace: Trace,
+    /// Samples fed to the estimators, when [`crate::runner::RunOptions::capture_log`] was set.
+    pub log: Vec<LogRow>,
+}
+
+/// One estimator sample as fed, with what the simulator knew at that instant (for flight-log export).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRow {
+    /// The sample every estimator was fed.
+    pub sample: Sample,
+    /// Mocap position [m], world frame.
+    pub position_world_m: Vector3<f64>,
+    /// Truth a1…a7.
+    pub truth: [f64; 7],
+    /// Each estimator's estimate after this sample (scenario order; NaN once diverged).
+    pub estimates: Vec<[f64; 7]>,
+}
