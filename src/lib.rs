@@ -10,6 +10,7 @@
 )]
 
 pub mod atomic;
+pub mod bank;
 pub mod bench;
 pub mod flightlog;
 pub mod import;

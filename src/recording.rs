@@ -624,19 +624,9 @@ fn check(trace: &Trace) -> Result<(), RecordingError> {
             Err(RecordingError::ColumnLength { column: column.to_owned(), len, expected })
         }
     };
-    length("position_world_m", trace.position_world_m.len())?;
-    length("world_from_body_xyzw", trace.world_from_body_xyzw.len())?;
-    length("velocity_world_m_s", trace.velocity_world_m_s.len())?;
-    length("reference_position_world_m", trace.reference_position_world_m.len())?;
-    length("rates_true_body_rad_s", trace.rates_true_body_rad_s.len())?;
-    length("gyro_body_rad_s", trace.gyro_body_rad_s.len())?;
-    length("specific_force_true_body_m_s2", trace.specific_force_true_body_m_s2.len())?;
-    length("accel_body_m_s2", trace.accel_body_m_s2.len())?;
-    length("inputs_commanded", trace.inputs_commanded.len())?;
-    length("inputs_applied", trace.inputs_applied.len())?;
-    length("rotor_speeds_rad_s", trace.rotor_speeds_rad_s.len())?;
-    length("rotor_speeds_telemetry_rad_s", trace.rotor_speeds_telemetry_rad_s.len())?;
-    length("truth_params", trace.truth_params.len())?;
+    for (column, len) in trace.column_lengths() {
+        length(column, len)?;
+    }
 
     check_names(trace.estimators.iter().map(|e| e.name.as_str()))?;
     for estimator in &trace.estimators {

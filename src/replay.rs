@@ -11,13 +11,13 @@
 
 use std::path::Path;
 
-use quadest_estimator::Estimator;
 use serde::Deserialize;
 
 use crate::flightlog::{FlightLog, format_f64, write_atomically};
-use crate::outcome::{EstimatePoint, EstimatorRun};
+use crate::bank::{BankError, EstimatorBank};
+use crate::outcome::EstimatorRun;
 use crate::scenario::{EstimatorSpec, ScenarioError};
-use crate::trace::{EstimatorTrace, Trace};
+use crate::trace::{Trace, TraceRow};
 
 /// Gravity used when neither the log, the command line nor the estimators file gives one [m/s²].
 pub const DEFAULT_GRAVITY_M_S2: f64 = 9.81;
@@ -287,23 +287,10 @@ pub fn replay(
     if log.records.is_empty() {
         return Err(ReplayError::EmptyLog { log: log.source.clone() });
     }
-    let mut estimators = Vec::with_capacity(specs.len());
-    for (i, spec) in specs.iter().enumerate() {
-        if specs[..i].iter().any(|other| other.name == spec.name) {
-            return Err(ReplayError::DuplicateName { name: spec.name.clone() });
-        }
-        let config = spec.to_config(spec.rate_hz).map_err(|(field, reason)| ReplayError::Estimator {
-            name: spec.name.clone(),
-            field,
-            reason,
-        })?;
-        let estimator = Estimator::new(&config).map_err(|e| ReplayError::Estimator {
-            name: spec.name.clone(),
-            field: format!("law ({})", spec.law.name()),
-            reason: e.to_string(),
-        })?;
-        estimators.push(estimator);
-    }
+    let mut bank = EstimatorBank::new(specs, None, log.records.len()).map_err(|e| match e {
+        BankError::DuplicateName { name } => ReplayError::DuplicateName { name },
+        BankError::Invalid { name, field, reason } => ReplayError::Estimator { name, field, reason },
+    })?;
 
     let mut warnings = Vec::new();
     if log.columns.rotational_only {
@@ -336,42 +323,7 @@ pub fn replay(
         }
     }
 
-    let n = log.records.len();
-    let nan3 = [f64::NAN; 3];
-    let nan4 = [f64::NAN; 4];
-    let mut trace = Trace {
-        time_s: Vec::with_capacity(n),
-        reference_position_world_m: vec![nan3; n],
-        rates_true_body_rad_s: vec![nan3; n],
-        specific_force_true_body_m_s2: vec![nan3; n],
-        velocity_world_m_s: vec![nan3; n],
-        inputs_commanded: vec![nan4; n],
-        inputs_applied: vec![nan4; n],
-        rotor_speeds_rad_s: vec![nan4; n],
-        rotor_speeds_telemetry_rad_s: vec![nan4; n],
-        estimators: specs
-            .iter()
-            .map(|s| EstimatorTrace { name: s.name.clone(), law: s.law.name().to_owned(), ..Default::default() })
-            .collect(),
-        ..Trace::default()
-    };
-    let mut runs: Vec<EstimatorRun> = specs
-        .iter()
-        .map(|s| EstimatorRun {
-            name: s.name.clone(),
-            law: s.law.name().to_owned(),
-            history: Vec::with_capacity(n),
-            lambda_min: [0.0; 4],
-            relative_standard_error: [f64::INFINITY; 7],
-            criterion: s.excitation.criterion(),
-            first_excited_s: [None; 4],
-            diverged: false,
-            updates: 0,
-        })
-        .collect();
-    let mut latest_estimates = vec![[f64::NAN; 7]; specs.len()];
-    let mut latest_lambda = vec![[f64::NAN; 4]; specs.len()];
-
+    let mut trace = bank.empty_trace();
     for record in &log.records {
         let mut sample = record.sample(default_gravity_m_s2);
         if log.columns.rotational_only {
@@ -379,42 +331,20 @@ pub fn replay(
             sample.inputs.u1_n = 0.0;
         }
         let truth = record.truth.unwrap_or([f64::NAN; 7]);
-        for (k, (estimator, run)) in estimators.iter_mut().zip(runs.iter_mut()).enumerate() {
-            if run.diverged {
-                continue;
-            }
-            match estimator.update(&sample) {
-                Ok(d) => {
-                    let estimate: [f64; 7] = d.estimate.into();
-                    if estimate.iter().all(|v| v.is_finite()) {
-                        run.history.push(EstimatePoint { time_s: sample.time_s, estimate, truth });
-                        run.lambda_min = d.excitation.lambda_min;
-                        run.relative_standard_error = d.excitation.relative_standard_error;
-                        run.updates = d.updates;
-                        run.first_excited_s = d.excitation.first_excited_s;
-                        latest_estimates[k] = estimate;
-                        latest_lambda[k] = d.excitation.lambda_min;
-                    } else {
-                        run.diverged = true;
-                    }
-                }
-                Err(_) => run.diverged = true,
-            }
-        }
+        bank.feed_all(&sample, truth);
         let q = record.world_from_body.quaternion();
-        trace.time_s.push(record.time_s);
-        trace.position_world_m.push(record.position_world_m.map_or(nan3, Into::into));
-        trace.world_from_body_xyzw.push([q.i, q.j, q.k, q.w]);
-        trace.gyro_body_rad_s.push(record.body_rates_rad_s.into());
-        trace.accel_body_m_s2.push(record.specific_force_body_m_s2.map_or(nan3, Into::into));
-        trace.truth_params.push(truth);
-        for (k, et) in trace.estimators.iter_mut().enumerate() {
-            et.estimates.push(latest_estimates[k]);
-            et.lambda_min_blocks.push(latest_lambda[k]);
-            et.active.push(!runs[k].diverged);
-        }
+        let row = TraceRow {
+            time_s: record.time_s,
+            position_world_m: record.position_world_m.map_or([f64::NAN; 3], Into::into),
+            world_from_body_xyzw: [q.i, q.j, q.k, q.w],
+            gyro_body_rad_s: record.body_rates_rad_s.into(),
+            accel_body_m_s2: record.specific_force_body_m_s2.map_or([f64::NAN; 3], Into::into),
+            truth_params: truth,
+            ..TraceRow::not_measured()
+        };
+        trace.push(&row, bank.trace_samples(true));
     }
-    Ok(ReplayResult { estimators: runs, trace, has_truth: log.columns.truth, warnings })
+    Ok(ReplayResult { estimators: bank.into_runs(), trace, has_truth: log.columns.truth, warnings })
 }
 
 /// The header of [`write_estimates_csv`]: `t_s`, `truth_a1…a7` (when the log had truth), `est_<name>_a1…a7`.

@@ -20,44 +20,126 @@ pub struct EstimatorTrace {
     pub active: Vec<bool>,
 }
 
-/// All recorded signals of one run, one entry per recording sample.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct Trace {
+/// Declares the vehicle signals once: the columns of [`Trace`], the fields of [`TraceRow`], the one push of a row
+/// and the column lengths the recording checks. Adding a recorded signal is one line here (plus the value the
+/// runner gives it and the recording path it is sent to).
+macro_rules! vehicle_signals {
+    ($($(#[$doc:meta])* $name:ident: $ty:ty,)*) => {
+        /// All recorded signals of one run, one entry per recording sample.
+        #[derive(Debug, Clone, Default, PartialEq, Serialize)]
+        pub struct Trace {
+            $($(#[$doc])* pub $name: Vec<$ty>,)*
+            /// One entry per estimator.
+            pub estimators: Vec<EstimatorTrace>,
+        }
+
+        /// One recording sample of every vehicle signal, pushed with [`Trace::push`].
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct TraceRow {
+            $($(#[$doc])* pub $name: $ty,)*
+        }
+
+        impl TraceRow {
+            /// A row where every signal is NaN (not measured), to be completed with what is known.
+            pub fn not_measured() -> Self {
+                Self { $($name: NotMeasured::not_measured(),)* }
+            }
+        }
+
+        impl Trace {
+            fn push_vehicle(&mut self, row: &TraceRow) {
+                $(self.$name.push(row.$name);)*
+            }
+
+            /// Name and length of every vehicle column (in a consistent trace all equal [`Trace::len`]).
+            pub fn column_lengths(&self) -> Vec<(&'static str, usize)> {
+                vec![$((stringify!($name), self.$name.len()),)*]
+            }
+        }
+    };
+}
+
+/// The value of a signal that was not measured (NaN in every component).
+trait NotMeasured {
+    fn not_measured() -> Self;
+}
+
+impl NotMeasured for f64 {
+    fn not_measured() -> Self {
+        f64::NAN
+    }
+}
+
+impl<const N: usize> NotMeasured for [f64; N] {
+    fn not_measured() -> Self {
+        [f64::NAN; N]
+    }
+}
+
+vehicle_signals! {
     /// Sample times on the `sim_time` timeline [s].
-    pub time_s: Vec<f64>,
+    time_s: f64,
     /// True position of the centre of mass [m], world frame.
-    pub position_world_m: Vec<[f64; 3]>,
+    position_world_m: [f64; 3],
     /// True attitude `world_from_body` as a quaternion `[x, y, z, w]`.
-    pub world_from_body_xyzw: Vec<[f64; 4]>,
+    world_from_body_xyzw: [f64; 4],
     /// True velocity [m/s], world frame.
-    pub velocity_world_m_s: Vec<[f64; 3]>,
+    velocity_world_m_s: [f64; 3],
     /// Reference position the controller tracks [m], world frame.
-    pub reference_position_world_m: Vec<[f64; 3]>,
+    reference_position_world_m: [f64; 3],
     /// True body rates [rad/s].
-    pub rates_true_body_rad_s: Vec<[f64; 3]>,
+    rates_true_body_rad_s: [f64; 3],
     /// Latest gyro measurement [rad/s], body frame (mounting rotation and bias calibration undone; NaN until the
     /// first sample).
-    pub gyro_body_rad_s: Vec<[f64; 3]>,
+    gyro_body_rad_s: [f64; 3],
     /// True specific force at the centre of mass [m/s²], body frame.
-    pub specific_force_true_body_m_s2: Vec<[f64; 3]>,
+    specific_force_true_body_m_s2: [f64; 3],
     /// Latest accelerometer measurement [m/s²], body frame (mounting rotation and offset calibration undone; NaN
     /// until the first sample).
-    pub accel_body_m_s2: Vec<[f64; 3]>,
+    accel_body_m_s2: [f64; 3],
     /// Inputs commanded by the flight controller plus injected excitation `(U1, U2, U3 [N], U4 [N·m])`.
-    pub inputs_commanded: Vec<[f64; 4]>,
+    inputs_commanded: [f64; 4],
     /// Inputs actually applied by the rotors.
-    pub inputs_applied: Vec<[f64; 4]>,
+    inputs_applied: [f64; 4],
     /// Rotor speeds [rad/s].
-    pub rotor_speeds_rad_s: Vec<[f64; 4]>,
+    rotor_speeds_rad_s: [f64; 4],
     /// Rotor speeds as the ESC telemetry reports them (`sensors.rpm`) [rad/s]; NaN without telemetry.
-    pub rotor_speeds_telemetry_rad_s: Vec<[f64; 4]>,
+    rotor_speeds_telemetry_rad_s: [f64; 4],
     /// True model parameters a1…a7 (follow mid-flight vehicle events).
-    pub truth_params: Vec<[f64; 7]>,
-    /// One entry per estimator.
-    pub estimators: Vec<EstimatorTrace>,
+    truth_params: [f64; 7],
+}
+
+/// One estimator's recorded values at one recording sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorSample {
+    /// Latest estimate a1…a7 (NaN before the first update).
+    pub estimate: [f64; 7],
+    /// Latest λmin per block.
+    pub lambda_min_blocks: [f64; 4],
+    /// Whether the estimator is being fed.
+    pub active: bool,
 }
 
 impl Trace {
+    /// An empty trace with one (empty) column set per estimator, from `(name, law)` pairs in order.
+    pub fn with_estimators<'a>(estimators: impl IntoIterator<Item = (&'a str, &'a str)>) -> Self {
+        let estimators = estimators
+            .into_iter()
+            .map(|(name, law)| EstimatorTrace { name: name.to_owned(), law: law.to_owned(), ..Default::default() })
+            .collect();
+        Self { estimators, ..Self::default() }
+    }
+
+    /// Appends one recording sample: the vehicle's `row` and one [`EstimatorSample`] per estimator, in order.
+    pub fn push(&mut self, row: &TraceRow, estimators: impl IntoIterator<Item = EstimatorSample>) {
+        self.push_vehicle(row);
+        for (columns, sample) in self.estimators.iter_mut().zip(estimators) {
+            columns.estimates.push(sample.estimate);
+            columns.lambda_min_blocks.push(sample.lambda_min_blocks);
+            columns.active.push(sample.active);
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.time_s.len()

@@ -1,0 +1,148 @@
+//! What each estimator is fed in flight: its inputs (commanded, applied, through a motor model or from ESC
+//! telemetry, optionally through the gyro's DLPF), averaged over its sample interval, with the attitude it uses.
+
+use nalgebra::{Vector3, Vector4};
+use quadest_estimator::{Inputs, MotorModel, RotorModel, Sample};
+use quadest_sim::controller::steps_per_tick;
+use quadest_sim::mpu6050::dlpf::{Dlpf, DlpfDesign, DlpfSensor};
+use quadest_sim::rig::{Rig, RigStep};
+
+use super::{RunError, build};
+use crate::scenario::{AttitudeSource, EstimatorSpec, InputSource};
+use crate::sensors::Measurements;
+
+/// An estimator's input model, with its state.
+enum InputModel {
+    /// The controller's command (or the applied truth): nothing to model.
+    Direct,
+    /// The mixer's per-rotor thrust commands through the nominal motor model.
+    Motor(MotorModel),
+    /// ESC telemetry through the nominal rotor constants.
+    Rpm(RotorModel),
+}
+
+/// How one estimator is fed: its sample divider, its input and attitude sources and the input state.
+pub(super) struct EstimatorFeed {
+    /// Physics steps per estimator sample.
+    pub(super) divider: u64,
+    /// Where the inputs come from.
+    pub(super) inputs: InputSource,
+    /// Which attitude the estimator is fed.
+    pub(super) attitude: AttitudeSource,
+    /// Sum of the inputs held over the physics steps since this estimator's last sample, and their count: the
+    /// sample carries their mean (the inputs change every control step, the estimator samples every `divider`).
+    input_sum: Vector4<f64>,
+    input_steps: u32,
+    /// How this estimator's inputs are made from what the flight controller has.
+    input_model: InputModel,
+    /// The gyro-DLPF model the inputs pass (U1, U2, U3 in the first filter, U4 in the second), if aligned.
+    alignment: Option<Box<(Dlpf, Dlpf)>>,
+}
+
+fn inputs_vector(u: &Inputs) -> Vector4<f64> {
+    Vector4::new(u.u1_n, u.u2_n, u.u3_n, u.u4_n_m)
+}
+
+impl EstimatorFeed {
+    /// The feed of the estimator `spec` on `rig`, in a world stepped at `physics_rate_hz`.
+    pub(super) fn new(spec: &EstimatorSpec, physics_rate_hz: f64, rig: &Rig) -> Result<Self, RunError> {
+        let input_model = match (spec.inputs, &spec.rotor_model) {
+            (InputSource::MotorModel, Some(m)) => {
+                InputModel::Motor(MotorModel::new(RotorModel::new(&m.to_config()).map_err(build)?))
+            }
+            (InputSource::Rpm, Some(m)) => InputModel::Rpm(RotorModel::new(&m.to_config()).map_err(build)?),
+            (InputSource::MotorModel | InputSource::Rpm, None) => {
+                return Err(build(format!("estimator {}: inputs: {} needs rotor_model", spec.name, spec.inputs.name())));
+            }
+            _ => InputModel::Direct,
+        };
+        let alignment = match &spec.input_alignment {
+            Some(a) => {
+                let design = DlpfDesign::cached(DlpfSensor::Gyro, a.gyro_dlpf_cfg).ok_or_else(|| {
+                    build(format!("estimator {}: no gyro DLPF design for DLPF_CFG {}", spec.name, a.gyro_dlpf_cfg))
+                })?;
+                let hover = rig.rotors().output().applied_inputs;
+                let (mut f0, mut f1) = (Dlpf::new(design), Dlpf::new(design));
+                f0.settle_at(Vector3::new(hover[0], hover[1], hover[2]));
+                f1.settle_at(Vector3::new(hover[3], 0.0, 0.0));
+                Some(Box::new((f0, f1)))
+            }
+            None => None,
+        };
+        Ok(Self {
+            divider: steps_per_tick("rate_hz", spec.rate_hz, physics_rate_hz).map_err(build)?,
+            inputs: spec.inputs,
+            attitude: spec.attitude,
+            input_sum: Vector4::zeros(),
+            input_steps: 0,
+            input_model,
+            alignment,
+        })
+    }
+
+    /// The inputs this estimator sees for the physics step just flown, from the rig's step and the telemetry.
+    fn step_inputs(&mut self, rig_step: &RigStep, rpm: Option<&Vector4<f64>>, dt_s: f64) -> Vector4<f64> {
+        let u = match (&mut self.input_model, self.inputs) {
+            (InputModel::Motor(model), _) => {
+                inputs_vector(&model.step(&rig_step.rotors.commanded_thrusts_n.into(), dt_s))
+            }
+            (InputModel::Rpm(model), _) => match rpm {
+                Some(w) => inputs_vector(&model.inputs_from_speeds(&(*w).into())),
+                None => Vector4::from_element(f64::NAN),
+            },
+            (InputModel::Direct, InputSource::Applied) => rig_step.rotors.applied_inputs,
+            (InputModel::Direct, _) => rig_step.commanded_inputs,
+        };
+        match &mut self.alignment {
+            Some(filters) => {
+                let a = filters.0.push(Vector3::new(u[0], u[1], u[2]));
+                let b = filters.1.push(Vector3::new(u[3], 0.0, 0.0));
+                Vector4::new(a.x, a.y, a.z, b.x)
+            }
+            None => u,
+        }
+    }
+
+    /// Takes the inputs of the physics step just flown (step number `steps_done`, ending at `t_s`) and returns
+    /// the sample due for the estimator, if any: only while `feeding` (airborne and not diverged; otherwise the
+    /// input mean starts afresh) and at its rate; the sample carries the mean inputs since the last one.
+    #[allow(clippy::too_many_arguments, reason = "one step's hand-over: each argument is a different source")]
+    pub(super) fn sample_due(
+        &mut self,
+        rig_step: &RigStep,
+        rpm: Option<&Vector4<f64>>,
+        dt_s: f64,
+        feeding: bool,
+        steps_done: u64,
+        t_s: f64,
+        m: &Measurements,
+        gravity_m_s2: f64,
+    ) -> Option<Sample> {
+        let u = self.step_inputs(rig_step, rpm, dt_s);
+        self.input_sum += u;
+        self.input_steps += 1;
+        if !feeding {
+            self.input_sum = Vector4::zeros();
+            self.input_steps = 0;
+            return None;
+        }
+        if !steps_done.is_multiple_of(self.divider) {
+            return None;
+        }
+        let u = self.input_sum / f64::from(self.input_steps);
+        self.input_sum = Vector4::zeros();
+        self.input_steps = 0;
+        Some(Sample {
+            time_s: t_s,
+            body_rates_rad_s: m.gyro_body_rad_s,
+            world_from_body: match self.attitude {
+                AttitudeSource::Mocap => m.mocap_world_from_body,
+                AttitudeSource::AttitudeFilter => m.filter_world_from_body,
+            },
+            velocity_world_m_s: m.velocity_world_m_s,
+            specific_force_body_m_s2: Some(m.accel_body_m_s2),
+            inputs: Inputs { u1_n: u[0], u2_n: u[1], u3_n: u[2], u4_n_m: u[3] },
+            gravity_m_s2,
+        })
+    }
+}
