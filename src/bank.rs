@@ -4,7 +4,7 @@
 //! One rule for divergence, here only: an estimator that refuses a sample or produces a non-finite estimate is
 //! marked diverged and is never fed again; everything it did up to then is kept.
 
-use quadest_estimator::{Estimator, Sample};
+use quadest_estimator::{BLOCK_COUNT, Estimator, PARAMETER_COUNT, Sample};
 
 use crate::outcome::{EstimatePoint, EstimatorRun};
 use crate::scenario::EstimatorSpec;
@@ -35,15 +35,19 @@ pub enum BankError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Latest {
     /// Estimate a1…a7.
-    pub estimate: [f64; 7],
+    pub estimate: [f64; PARAMETER_COUNT],
     /// λmin per block.
-    pub lambda_min: [f64; 4],
+    pub lambda_min: [f64; BLOCK_COUNT],
     /// Excitation verdict per block.
-    pub excited: [bool; 4],
+    pub excited: [bool; BLOCK_COUNT],
 }
 
 impl Latest {
-    const NONE: Latest = Latest { estimate: [f64::NAN; 7], lambda_min: [f64::NAN; 4], excited: [false; 4] };
+    const NONE: Latest = Latest {
+        estimate: [f64::NAN; PARAMETER_COUNT],
+        lambda_min: [f64::NAN; BLOCK_COUNT],
+        excited: [false; BLOCK_COUNT],
+    };
 }
 
 /// One estimator of the bank.
@@ -79,19 +83,21 @@ impl EstimatorBank {
                 return Err(BankError::DuplicateName { name: spec.name.clone() });
             }
             let invalid = |field: String, reason: String| BankError::Invalid { name: spec.name.clone(), field, reason };
-            let config = spec.to_config(physics_rate_hz.unwrap_or(spec.rate_hz)).map_err(|(field, reason)| invalid(field, reason))?;
-            let estimator = Estimator::new(&config)
-                .map_err(|e| invalid(format!("law ({})", spec.law.name()), e.to_string()))?;
+            let config = spec
+                .to_config(physics_rate_hz.unwrap_or(spec.rate_hz))
+                .map_err(|(field, reason)| invalid(field, reason))?;
+            let estimator =
+                Estimator::new(&config).map_err(|e| invalid(format!("law ({})", spec.law.name()), e.to_string()))?;
             members.push(Member {
                 estimator,
                 run: EstimatorRun {
                     name: spec.name.clone(),
                     law: spec.law.name().to_owned(),
                     history: Vec::with_capacity(history_capacity),
-                    lambda_min: [0.0; 4],
-                    relative_standard_error: [f64::INFINITY; 7],
+                    lambda_min: [0.0; BLOCK_COUNT],
+                    relative_standard_error: [f64::INFINITY; PARAMETER_COUNT],
                     criterion: spec.excitation.criterion(),
-                    first_excited_s: [None; 4],
+                    first_excited_s: [None; BLOCK_COUNT],
                     diverged: false,
                     updates: 0,
                 },
@@ -113,7 +119,7 @@ impl EstimatorBank {
 
     /// Feeds `sample` to estimator `k` (nothing when it has diverged), with the `truth` a1…a7 its history keeps
     /// beside the estimate; marks it diverged when it refuses the sample or its estimate is not finite.
-    pub fn feed(&mut self, k: usize, sample: &Sample, truth: [f64; 7]) {
+    pub fn feed(&mut self, k: usize, sample: &Sample, truth: [f64; PARAMETER_COUNT]) {
         let Some(member) = self.members.get_mut(k) else {
             return;
         };
@@ -123,7 +129,7 @@ impl EstimatorBank {
         }
         match member.estimator.update(sample) {
             Ok(d) => {
-                let estimate: [f64; 7] = d.estimate.into();
+                let estimate: [f64; PARAMETER_COUNT] = d.estimate.into();
                 if estimate.iter().all(|v| v.is_finite()) {
                     run.history.push(EstimatePoint { time_s: sample.time_s, estimate, truth });
                     run.lambda_min = d.excitation.lambda_min;
@@ -141,7 +147,7 @@ impl EstimatorBank {
     }
 
     /// Feeds `sample` to every estimator, in order (see [`Self::feed`]).
-    pub fn feed_all(&mut self, sample: &Sample, truth: [f64; 7]) {
+    pub fn feed_all(&mut self, sample: &Sample, truth: [f64; PARAMETER_COUNT]) {
         for k in 0..self.members.len() {
             self.feed(k, sample, truth);
         }
@@ -168,8 +174,11 @@ impl EstimatorBank {
     }
 
     /// Each estimator's latest estimate, NaN once diverged (in order).
-    pub fn estimates_unless_diverged(&self) -> Vec<[f64; 7]> {
-        self.members.iter().map(|m| if m.run.diverged { [f64::NAN; 7] } else { m.latest.estimate }).collect()
+    pub fn estimates_unless_diverged(&self) -> Vec<[f64; PARAMETER_COUNT]> {
+        self.members
+            .iter()
+            .map(|m| if m.run.diverged { [f64::NAN; PARAMETER_COUNT] } else { m.latest.estimate })
+            .collect()
     }
 
     /// Each estimator's recorded values now, `active` where it is being `fed` and has not diverged (in order).

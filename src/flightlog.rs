@@ -16,7 +16,7 @@ use std::io::{Read, Write};
 use std::path::Path;
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use quadest_estimator::{Inputs, Sample};
+use quadest_estimator::{Inputs, PARAMETER_COUNT, Sample};
 
 use crate::outcome::LogRow;
 
@@ -56,7 +56,7 @@ pub const POSITION_COLUMNS: [&str; 3] = ["pos_x_m", "pos_y_m", "pos_z_m"];
 pub const GRAVITY_COLUMN: &str = "g_m_s2";
 
 /// Optional ground-truth columns a1…a7. All seven or none.
-pub const TRUTH_COLUMNS: [&str; 7] =
+pub const TRUTH_COLUMNS: [&str; PARAMETER_COUNT] =
     ["truth_a1", "truth_a2", "truth_a3", "truth_a4", "truth_a5", "truth_a6", "truth_a7"];
 
 /// Default of [`ReadOptions::max_skipped_fraction`]: 1 % of the data rows.
@@ -66,7 +66,7 @@ pub const DEFAULT_MAX_SKIPPED_FRACTION: f64 = 0.01;
 pub const QUATERNION_NORM_TOLERANCE: f64 = 0.01;
 
 /// The seven estimate columns of estimator `name`: `est_<name>_a1` … `est_<name>_a7`.
-pub fn estimate_columns(name: &str) -> [String; 7] {
+pub fn estimate_columns(name: &str) -> [String; PARAMETER_COUNT] {
     std::array::from_fn(|i| format!("est_{name}_a{}", i + 1))
 }
 
@@ -293,9 +293,9 @@ pub struct LogRecord {
     /// Mocap position [m], world frame (None when absent or NaN in this row).
     pub position_world_m: Option<Vector3<f64>>,
     /// True a1…a7 (None when absent or NaN in this row).
-    pub truth: Option<[f64; 7]>,
+    pub truth: Option<[f64; PARAMETER_COUNT]>,
     /// Logged estimates, one per [`LogColumns::estimators`] (None when NaN/empty in this row, e.g. diverged).
-    pub estimates: Vec<Option<[f64; 7]>>,
+    pub estimates: Vec<Option<[f64; PARAMETER_COUNT]>>,
 }
 
 impl LogRecord {
@@ -661,9 +661,9 @@ pub fn read_csv_from(reader: impl Read, path: &str, options: &ReadOptions) -> Re
         }
         let mut accel = [f64::NAN; 3];
         let mut position = [f64::NAN; 3];
-        let mut truth = [f64::NAN; 7];
+        let mut truth = [f64::NAN; PARAMETER_COUNT];
         let mut gravity = f64::NAN;
-        let mut estimates = vec![[f64::NAN; 7]; n_estimators];
+        let mut estimates = vec![[f64::NAN; PARAMETER_COUNT]; n_estimators];
         let mut bad_column: Option<&str> = None;
         for ((value, role), name) in row_record.iter().zip(&layout.roles).zip(header.iter()) {
             if *role == Role::Ignored {
@@ -814,10 +814,16 @@ pub fn write_csv_to(writer: impl Write, log: &FlightLog) -> Result<(), String> {
             push(r.gravity_m_s2.unwrap_or(f64::NAN));
         }
         if c.truth {
-            r.truth.unwrap_or([f64::NAN; 7]).into_iter().for_each(&mut push);
+            r.truth.unwrap_or([f64::NAN; PARAMETER_COUNT]).into_iter().for_each(&mut push);
         }
         for k in 0..c.estimators.len() {
-            r.estimates.get(k).copied().flatten().unwrap_or([f64::NAN; 7]).into_iter().for_each(&mut push);
+            r.estimates
+                .get(k)
+                .copied()
+                .flatten()
+                .unwrap_or([f64::NAN; PARAMETER_COUNT])
+                .into_iter()
+                .for_each(&mut push);
         }
         csv.write_record(&cells).map_err(|e| e.to_string())?;
     }

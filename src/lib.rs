@@ -14,6 +14,7 @@ pub mod bank;
 pub mod bench;
 pub mod flightlog;
 pub mod import;
+pub mod labels;
 pub mod mc;
 pub mod metric;
 pub mod outcome;

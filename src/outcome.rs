@@ -4,7 +4,7 @@
 //! the summary, the recording and Monte Carlo (which read them).
 
 use nalgebra::Vector3;
-use quadest_estimator::Sample;
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT, Sample};
 
 use crate::trace::Trace;
 
@@ -56,9 +56,9 @@ pub struct EstimatePoint {
     /// Time [s].
     pub time_s: f64,
     /// Estimate a1…a7.
-    pub estimate: [f64; 7],
+    pub estimate: [f64; PARAMETER_COUNT],
     /// Truth a1…a7 at that time.
-    pub truth: [f64; 7],
+    pub truth: [f64; PARAMETER_COUNT],
 }
 
 /// Everything one estimator did over a flight.
@@ -71,15 +71,15 @@ pub struct EstimatorRun {
     /// Estimates at every tick while airborne.
     pub history: Vec<EstimatePoint>,
     /// Final λmin per block.
-    pub lambda_min: [f64; 4],
+    pub lambda_min: [f64; BLOCK_COUNT],
     /// Final relative standard error of each parameter's least-squares estimate from the monitor's data [1]
     /// (the scale-free verdict's measure; `ExcitationReport::relative_standard_error`), infinite before the
     /// monitor has enough data.
-    pub relative_standard_error: [f64; 7],
+    pub relative_standard_error: [f64; PARAMETER_COUNT],
     /// Which verdict decides "excited" for this estimator.
     pub criterion: quadest_estimator::ExcitationCriterion,
     /// When each block first exceeded its threshold [s].
-    pub first_excited_s: [Option<f64>; 4],
+    pub first_excited_s: [Option<f64>; BLOCK_COUNT],
     /// True when the estimate became non-finite (the estimator diverged); updates stopped there.
     pub diverged: bool,
     /// Samples that updated the law (the first sample after a start or a gap only primes the filters).
@@ -130,7 +130,7 @@ pub struct LogRow {
     /// Mocap position [m], world frame.
     pub position_world_m: Vector3<f64>,
     /// Truth a1…a7.
-    pub truth: [f64; 7],
+    pub truth: [f64; PARAMETER_COUNT],
     /// Each estimator's estimate after this sample (scenario order; NaN once diverged).
-    pub estimates: Vec<[f64; 7]>,
+    pub estimates: Vec<[f64; PARAMETER_COUNT]>,
 }

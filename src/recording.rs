@@ -42,6 +42,7 @@ mod send;
 mod sink;
 mod summary_doc;
 
+use quadest_estimator::PARAMETER_COUNT;
 use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -253,7 +254,7 @@ pub fn record(rec: &RecordingStream, trace: &Trace, meta: &RecordingMeta) -> Res
 
 /// The least and greatest finite truth of each parameter over the trace (`None` for an empty trace).
 fn truth_range(trace: &Trace) -> Option<TruthRange> {
-    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); paths::NUM_PARAMS];
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); quadest_estimator::PARAMETER_COUNT];
     for row in &trace.truth_params {
         for (r, &t) in range.iter_mut().zip(row) {
             if t.is_finite() {
@@ -432,7 +433,7 @@ impl RrdWriter {
     pub fn for_scenario(path: &Path, scenario: &crate::scenario::Scenario, yaml: &str) -> Result<Self, RecordingError> {
         let meta = scenario_meta(scenario, yaml);
         // Events may move the truth later; the band around the initial truth still frames the convergence.
-        let initial: [f64; 7] = scenario.vehicle.model_params().into();
+        let initial: [f64; PARAMETER_COUNT] = scenario.vehicle.model_params().into();
         let initial = initial.map(|t| (t, t));
         let names: Vec<String> = scenario.estimators.iter().map(|e| e.name.clone()).collect();
         Self::start_with_truth(path, &meta, &names, expected_samples(scenario), Some(initial))

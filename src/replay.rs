@@ -9,12 +9,13 @@
 //! histories are [`EstimatorRun`]s, so [`crate::summary`] renders them like a live run's; errors against truth need
 //! the log's `truth_a*` columns (without them truth is NaN and the summary says `n/a`).
 
+use quadest_estimator::PARAMETER_COUNT;
 use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::flightlog::{FlightLog, format_f64, write_atomically};
 use crate::bank::{BankError, EstimatorBank};
+use crate::flightlog::{FlightLog, format_f64, write_atomically};
 use crate::outcome::EstimatorRun;
 use crate::scenario::{EstimatorSpec, ScenarioError};
 use crate::trace::{Trace, TraceRow};
@@ -330,7 +331,7 @@ pub fn replay(
             // Zero translational regressor: the {a1} block gets no information (its target is meaningless here).
             sample.inputs.u1_n = 0.0;
         }
-        let truth = record.truth.unwrap_or([f64::NAN; 7]);
+        let truth = record.truth.unwrap_or([f64::NAN; PARAMETER_COUNT]);
         bank.feed_all(&sample, truth);
         let q = record.world_from_body.quaternion();
         let row = TraceRow {
@@ -374,12 +375,12 @@ pub fn write_estimates_csv(path: &Path, result: &ReplayResult) -> Result<(), Rep
             cells.clear();
             cells.push(format_f64(t));
             if result.has_truth {
-                let truth = trace.truth_params.get(i).copied().unwrap_or([f64::NAN; 7]);
+                let truth = trace.truth_params.get(i).copied().unwrap_or([f64::NAN; PARAMETER_COUNT]);
                 cells.extend(truth.iter().map(|&v| format_f64(v)));
             }
             for e in &trace.estimators {
                 let active = e.active.get(i).copied().unwrap_or(false);
-                let estimate = e.estimates.get(i).copied().filter(|_| active).unwrap_or([f64::NAN; 7]);
+                let estimate = e.estimates.get(i).copied().filter(|_| active).unwrap_or([f64::NAN; PARAMETER_COUNT]);
                 cells.extend(estimate.iter().map(|&v| format_f64(v)));
             }
             csv.write_record(&cells).map_err(|e| e.to_string())?;

@@ -18,8 +18,9 @@ pub fn time_to_stay_within(run: &EstimatorRun, i: usize, tolerance: f64) -> Opti
 /// [`metric::error_fraction_with_floor`]): an expectation's own floor.
 pub fn time_to_stay_within_floor(run: &EstimatorRun, i: usize, tolerance: f64, scale_floor: f64) -> Option<f64> {
     let last = run.history.last()?;
-    let error =
-        |p: &crate::outcome::EstimatePoint| metric::error_fraction_with_floor(i, p.estimate[i], p.truth[i], scale_floor);
+    let error = |p: &crate::outcome::EstimatePoint| {
+        metric::error_fraction_with_floor(i, p.estimate[i], p.truth[i], scale_floor)
+    };
     let outside = |err: f64| err.is_nan() || err > tolerance;
     if outside(error(last)) {
         return None;
@@ -63,7 +64,7 @@ pub fn rows(result: &RunResult) -> Vec<SummaryRow> {
 pub fn estimator_rows(estimators: &[EstimatorRun]) -> Vec<SummaryRow> {
     let mut rows = Vec::new();
     for run in estimators {
-        for (i, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
+        for (i, param) in quadest_estimator::PARAMETER_NAMES.iter().enumerate() {
             let (truth, estimate) =
                 run.history.last().map(|p| (p.truth[i], p.estimate[i])).unwrap_or((f64::NAN, f64::NAN));
             rows.push(SummaryRow {
@@ -142,7 +143,7 @@ pub fn render_estimators(estimators: &[EstimatorRun]) -> String {
             }
         }
         for run in estimators {
-            let blocks: Vec<String> = ["a1", "a2_a3", "a4_a5", "a6_a7"]
+            let blocks: Vec<String> = crate::labels::BLOCK_LABELS
                 .iter()
                 .enumerate()
                 .map(|(b, name)| {

@@ -3,6 +3,7 @@
 //! The runner fills a [`Trace`] while it flies; the recorder sends it to rerun as columns after the run (or after a
 //! crash, up to the crash), so recording never costs a per-step `log` call.
 
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT};
 use serde::Serialize;
 
 /// Per-estimator columns.
@@ -13,9 +14,9 @@ pub struct EstimatorTrace {
     /// Law name (`adaptive`, `rls`, …).
     pub law: String,
     /// Estimates a1…a7 at each sample (NaN before the estimator first runs).
-    pub estimates: Vec<[f64; 7]>,
+    pub estimates: Vec<[f64; PARAMETER_COUNT]>,
     /// λmin of each block of P — {a1}, {a2,a3}, {a4,a5}, {a6,a7} — at each sample.
-    pub lambda_min_blocks: Vec<[f64; 4]>,
+    pub lambda_min_blocks: Vec<[f64; BLOCK_COUNT]>,
     /// True at samples where the estimator was being fed (vehicle airborne).
     pub active: Vec<bool>,
 }
@@ -106,16 +107,16 @@ vehicle_signals! {
     /// Rotor speeds as the ESC telemetry reports them (`sensors.rpm`) [rad/s]; NaN without telemetry.
     rotor_speeds_telemetry_rad_s: [f64; 4],
     /// True model parameters a1…a7 (follow mid-flight vehicle events).
-    truth_params: [f64; 7],
+    truth_params: [f64; PARAMETER_COUNT],
 }
 
 /// One estimator's recorded values at one recording sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EstimatorSample {
     /// Latest estimate a1…a7 (NaN before the first update).
-    pub estimate: [f64; 7],
+    pub estimate: [f64; PARAMETER_COUNT],
     /// Latest λmin per block.
-    pub lambda_min_blocks: [f64; 4],
+    pub lambda_min_blocks: [f64; BLOCK_COUNT],
     /// Whether the estimator is being fed.
     pub active: bool,
 }

@@ -306,8 +306,11 @@ fn the_trace_memory_estimate_matches_a_real_flight() {
         .iter()
         .map(|e| e.estimates.len() * (size(&e.estimates[0]) + size(&e.lambda_min_blocks[0]) + size(&e.active[0])))
         .sum();
-    let histories: usize =
-        result.estimators.iter().map(|e| e.history.len() * std::mem::size_of::<quadest::outcome::EstimatePoint>()).sum();
+    let histories: usize = result
+        .estimators
+        .iter()
+        .map(|e| e.history.len() * std::mem::size_of::<quadest::outcome::EstimatePoint>())
+        .sum();
     let actual = (t.len() * per_sample + estimators + histories) as f64;
     let estimate = quadest::scenario::limits::trace_bytes_estimate(&scenario);
     assert!((estimate / actual - 1.0).abs() < 0.05, "estimate {estimate} B, actual {actual} B");

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use quadest::flightlog::{self, FlightLog, ReadOptions};
-use quadest::replay::{self, GravitySource};
 use quadest::outcome::EstimatorRun;
+use quadest::replay::{self, GravitySource};
 use quadest::runner::{RunOptions, run};
 use quadest::scenario::Scenario;
 

@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::vehicle::ModelParams;
+use quadest_estimator::Parameters;
 
 /// Parameter indices of each block of the information matrix.
 pub const BLOCKS: [&[usize]; 4] = [&[0], &[1, 2], &[3, 4], &[5, 6]];
@@ -103,9 +103,9 @@ impl AdaptationConfig {
 #[derive(Debug, Clone)]
 pub struct CertaintyEquivalence {
     config: AdaptationConfig,
-    nominal: ModelParams,
-    current: ModelParams,
-    held: ModelParams,
+    nominal: Parameters,
+    current: Parameters,
+    held: Parameters,
     excited_since_s: [Option<f64>; 4],
     trusted: [bool; 4],
 }
@@ -117,7 +117,7 @@ fn is_gain(i: usize) -> bool {
 
 impl CertaintyEquivalence {
     /// Starts from the nominal model `nominal` (a1, a2, a4, a6 must be positive).
-    pub fn new(config: &AdaptationConfig, nominal: ModelParams) -> Result<Self, AdaptationError> {
+    pub fn new(config: &AdaptationConfig, nominal: Parameters) -> Result<Self, AdaptationError> {
         config.validate()?;
         for i in [0, 1, 3, 5] {
             if !(nominal[i].is_finite() && nominal[i] > 0.0) {
@@ -139,7 +139,7 @@ impl CertaintyEquivalence {
     }
 
     /// Parameters the controller uses now.
-    pub fn params(&self) -> &ModelParams {
+    pub fn params(&self) -> &Parameters {
         &self.current
     }
 
@@ -159,7 +159,7 @@ impl CertaintyEquivalence {
 
     /// Advances by `dt_s` at time `time_s` with the estimator's latest `estimate` (None: none yet, or the
     /// estimator stopped) and its per-block verdict `excited`; returns the parameters for the controller.
-    pub fn step(&mut self, time_s: f64, dt_s: f64, estimate: Option<&ModelParams>, excited: [bool; 4]) -> ModelParams {
+    pub fn step(&mut self, time_s: f64, dt_s: f64, estimate: Option<&Parameters>, excited: [bool; 4]) -> Parameters {
         for (b, block) in BLOCKS.iter().enumerate() {
             let finite = estimate.is_some_and(|e| block.iter().all(|&i| e[i].is_finite()));
             if excited[b] && finite {
@@ -198,15 +198,15 @@ impl CertaintyEquivalence {
 mod tests {
     use super::*;
 
-    fn nominal() -> ModelParams {
-        ModelParams::from([4.0, 7.5, -0.8, 7.5, 0.8, 16.0, 0.0])
+    fn nominal() -> Parameters {
+        Parameters::from([4.0, 7.5, -0.8, 7.5, 0.8, 16.0, 0.0])
     }
 
     #[test]
     fn untrusted_blocks_stay_nominal_and_trusted_ones_move_at_the_rate_limit() {
         let config = AdaptationConfig { min_excited_s: 0.1, ..Default::default() };
         let mut ce = CertaintyEquivalence::new(&config, nominal()).unwrap();
-        let estimate = ModelParams::from([3.0, 7.5, -0.8, 7.5, 0.8, 100.0, 0.0]);
+        let estimate = Parameters::from([3.0, 7.5, -0.8, 7.5, 0.8, 100.0, 0.0]);
         let dt = 0.001;
         let mut p = nominal();
         for k in 0..=2000 {
@@ -235,7 +235,7 @@ mod tests {
     fn hold_keeps_the_last_trusted_value() {
         let config = AdaptationConfig { min_excited_s: 0.0, when_not_excited: Fallback::Hold, ..Default::default() };
         let mut ce = CertaintyEquivalence::new(&config, nominal()).unwrap();
-        let estimate = ModelParams::from([3.5, 7.5, -0.8, 7.5, 0.8, 16.0, 0.0]);
+        let estimate = Parameters::from([3.5, 7.5, -0.8, 7.5, 0.8, 16.0, 0.0]);
         for k in 0..1000 {
             ce.step(k as f64 * 1e-3, 1e-3, Some(&estimate), [true; 4]);
         }

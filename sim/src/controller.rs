@@ -16,7 +16,7 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-use crate::vehicle::ModelParams;
+use quadest_estimator::Parameters;
 
 /// Gains and rates of the controller. Gains are expressed as accelerations so they do not depend on the vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -215,7 +215,7 @@ pub struct Controller {
     rate_divider: u64,
     dt_physics_s: f64,
     gravity_m_s2: f64,
-    params: ModelParams,
+    params: Parameters,
     step_index: u64,
     integral_m_s2: Vector3<f64>,
     previous_feed_forward: Option<Vector3<f64>>,
@@ -235,7 +235,7 @@ impl Controller {
     /// `physics_rate_hz`, in gravity `gravity_m_s2`.
     pub fn new(
         config: &ControllerConfig,
-        params: ModelParams,
+        params: Parameters,
         physics_rate_hz: f64,
         gravity_m_s2: f64,
     ) -> Result<Self, ControllerError> {
@@ -260,7 +260,7 @@ impl Controller {
 
     /// Replaces the model parameters used for the feed-forward and inversion terms (e.g. with estimates).
     /// Non-finite or non-positive gains (a1, a2, a4, a6) are ignored, keeping the previous values.
-    pub fn set_params(&mut self, params: ModelParams) {
+    pub fn set_params(&mut self, params: Parameters) {
         let usable = params.iter().all(|v| v.is_finite()) && [0, 1, 3, 5].iter().all(|&i| params[i] > 0.0);
         if usable {
             self.params = params;
@@ -268,7 +268,7 @@ impl Controller {
     }
 
     /// Model parameters in use.
-    pub fn params(&self) -> &ModelParams {
+    pub fn params(&self) -> &Parameters {
         &self.params
     }
 
@@ -441,7 +441,7 @@ impl ControllerModel {
     }
 
     /// Nominal a1…a7 the controller starts from, for a vehicle whose initial truth is `truth`.
-    pub fn nominal_params(&self, truth: &crate::vehicle::VehicleParams) -> ModelParams {
+    pub fn nominal_params(&self, truth: &crate::vehicle::VehicleParams) -> Parameters {
         self.nominal_vehicle(truth).model_params()
     }
 }

@@ -10,7 +10,9 @@ use nalgebra::{Vector3, Vector4};
 use crate::aero::{AeroConfig, AeroWrench};
 use crate::controller::{Controller, ControllerConfig, ControllerError, NavState, Setpoint};
 use crate::rotor::{RotorConfig, RotorError, RotorOutput, Rotors};
-use crate::vehicle::{ModelParams, VehicleParams};
+use quadest_estimator::Parameters;
+
+use crate::vehicle::VehicleParams;
 use crate::world::{InitialState, VehicleId, World, WorldError, Wrench};
 
 /// Why a rig could not be built.
@@ -37,7 +39,7 @@ pub struct RigConfig {
     /// Flight controller.
     pub controller: ControllerConfig,
     /// Model parameters the controller uses for its model terms (nominal: the vehicle's own truth).
-    pub controller_params: ModelParams,
+    pub controller_params: Parameters,
     /// Initial state, relative to the rig's origin.
     pub initial: InitialState,
     /// True when the vehicle starts in the air with rotors spun up to hover (false: on the ground, rotors still).

@@ -1,4 +1,5 @@
-//! Physical vehicle parameters and the seven model parameters a1…a7 they imply.
+//! Physical vehicle parameters and the seven model parameters a1…a7 they imply (as the estimator crate's
+//! [`Parameters`], the one definition of the vector).
 //!
 //! Rigid-body truth (Euler's equations in body rates p, q, r; DESIGN.md §2):
 //!
@@ -13,15 +14,9 @@
 //! U1 is the collective thrust [N] along body z, U2 and U3 are roll and pitch differential thrusts [N] acting
 //! through the arm length l (torques l·U2 about body x and l·U3 about body y), U4 is the yaw torque [N·m].
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::Vector3;
+use quadest_estimator::Parameters;
 use serde::{Deserialize, Serialize};
-
-/// Names of the seven model parameters, in vector order.
-pub const PARAM_NAMES: [&str; 7] = ["a1", "a2", "a3", "a4", "a5", "a6", "a7"];
-
-/// The seven model parameters `(a1 … a7)` as a column vector (units: a1 [1/kg], a2, a4 [m/(kg·m²)],
-/// a3, a5, a7 [–], a6 [1/(kg·m²)]).
-pub type ModelParams = SVector<f64, 7>;
 
 /// Physical parameters of one quadrotor. Defaults are the paper's Table 1 vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -124,18 +119,10 @@ impl VehicleParams {
     }
 
     /// Ground-truth model parameters a1…a7 (DESIGN.md §2).
-    pub fn model_params(&self) -> ModelParams {
+    pub fn model_params(&self) -> Parameters {
         let [jx, jy, jz] = self.inertia_kg_m2;
         let l = self.arm_length_m;
-        ModelParams::from([
-            1.0 / self.mass_kg,
-            l / jx,
-            (jy - jz) / jx,
-            l / jy,
-            (jz - jx) / jy,
-            1.0 / jz,
-            (jx - jy) / jz,
-        ])
+        Parameters::from([1.0 / self.mass_kg, l / jx, (jy - jz) / jx, l / jy, (jz - jx) / jy, 1.0 / jz, (jx - jy) / jz])
     }
 }
 

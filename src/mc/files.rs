@@ -1,5 +1,6 @@
 //! The files of a study: `study.json`, `runs.csv`, `curves.csv`; streaming, resuming, finalising and merging.
 
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::Write as _;
@@ -92,20 +93,18 @@ impl StudyInfo {
     }
 }
 
-const BLOCKS: [&str; 4] = ["a1", "a2_a3", "a4_a5", "a6_a7"];
-
 /// The `runs.csv` header of `study`.
 pub fn runs_header(study: &Study) -> Vec<String> {
     let mut h = vec!["run".to_owned(), "seed".to_owned()];
     h.extend(study.varied());
     h.extend(["outcome", "reason", "duration_s"].map(String::from));
     for e in study.estimator_names() {
-        for p in quadest_sim::vehicle::PARAM_NAMES {
+        for p in quadest_estimator::PARAMETER_NAMES {
             h.push(format!("{e}.{p}.final_error_fraction"));
             h.push(format!("{e}.{p}.t5_s"));
             h.push(format!("{e}.{p}.t1_s"));
         }
-        for b in BLOCKS {
+        for b in crate::labels::BLOCK_LABELS {
             h.push(format!("{e}.lambda_min.{b}"));
         }
     }
@@ -147,7 +146,7 @@ fn run_row(r: &RunRecord) -> Vec<String> {
 fn curve_rows(r: &RunRecord, names: &[String]) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     for (e, name) in r.estimators.iter().zip(names) {
-        for (p, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
+        for (p, param) in quadest_estimator::PARAMETER_NAMES.iter().enumerate() {
             let mut row = vec![r.run.to_string(), name.clone(), (*param).to_owned()];
             row.extend(e.error_fraction_curves[p].iter().map(|v| num(*v)));
             rows.push(row);
@@ -373,10 +372,10 @@ impl Results {
 pub fn parse_estimator_fields(fields: &[String], offset: usize) -> EstimatorRecord {
     let f = |i: usize| fields.get(offset + i).and_then(|v| v.parse::<f64>().ok());
     let mut rec = EstimatorRecord {
-        final_error_fraction: [f64::NAN; 7],
-        t5_s: [None; 7],
-        t1_s: [None; 7],
-        lambda_min: [f64::NAN; 4],
+        final_error_fraction: [f64::NAN; PARAMETER_COUNT],
+        t5_s: [None; PARAMETER_COUNT],
+        t1_s: [None; PARAMETER_COUNT],
+        lambda_min: [f64::NAN; BLOCK_COUNT],
         error_fraction_curves: Default::default(),
     };
     for p in 0..7 {

@@ -18,6 +18,7 @@ pub mod summary_rrd;
 
 pub use crate::scenario::monte_carlo::{AggregateExpectation, CURVE_INTERVAL_S, Distribution, MonteCarloSpec};
 use crate::scenario::monte_carlo::{CheckedStudy, set_numeric_field};
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -33,7 +34,6 @@ use crate::summary::time_to_stay_within;
 
 /// Runs flown together in one rapier world.
 pub const BATCH_SIZE: u64 = 32;
-
 
 /// Why a study could not be set up or its files handled.
 #[derive(Debug, thiserror::Error)]
@@ -142,15 +142,15 @@ pub struct RunRecord {
 #[derive(Debug, Clone, PartialEq)]
 pub struct EstimatorRecord {
     /// Final error per parameter as a fraction ([`crate::metric::error_fraction`]); NaN if it never ran.
-    pub final_error_fraction: [f64; 7],
+    pub final_error_fraction: [f64; PARAMETER_COUNT],
     /// Time from which the error stays within 5 % [s].
-    pub t5_s: [Option<f64>; 7],
+    pub t5_s: [Option<f64>; PARAMETER_COUNT],
     /// Time from which the error stays within 1 % [s].
-    pub t1_s: [Option<f64>; 7],
+    pub t1_s: [Option<f64>; PARAMETER_COUNT],
     /// Final λmin per block.
-    pub lambda_min: [f64; 4],
+    pub lambda_min: [f64; BLOCK_COUNT],
     /// Error as a fraction ([`crate::metric::error_fraction`]) at k · [`CURVE_INTERVAL_S`], per parameter.
-    pub error_fraction_curves: [Vec<f64>; 7],
+    pub error_fraction_curves: [Vec<f64>; PARAMETER_COUNT],
 }
 
 impl Study {
@@ -223,10 +223,10 @@ impl Study {
         let n_est = self.scenario.estimators.len();
         let points = self.curve_points();
         let empty = || EstimatorRecord {
-            final_error_fraction: [f64::NAN; 7],
-            t5_s: [None; 7],
-            t1_s: [None; 7],
-            lambda_min: [f64::NAN; 4],
+            final_error_fraction: [f64::NAN; PARAMETER_COUNT],
+            t5_s: [None; PARAMETER_COUNT],
+            t1_s: [None; PARAMETER_COUNT],
+            lambda_min: [f64::NAN; BLOCK_COUNT],
             error_fraction_curves: std::array::from_fn(|_| vec![f64::NAN; points]),
         };
         match result {

@@ -97,7 +97,7 @@ impl StudySummary {
             let offset = first_est_col + k * 25;
             let recs: Vec<_> = results.runs.iter().map(|r| parse_estimator_fields(&r.fields, offset)).collect();
             let mut params = BTreeMap::new();
-            for (p, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
+            for (p, param) in quadest_estimator::PARAMETER_NAMES.iter().enumerate() {
                 let share = |c: usize| if n == 0 { 0.0 } else { c as f64 / n as f64 };
                 params.insert(
                     (*param).to_owned(),

@@ -13,6 +13,7 @@
 //! estimators' bars side by side in each bin) and *Varied vs error* (one scatter per varied field). The worst
 //! estimator is the one with the greatest median over runs of its largest final |error| of a1…a7.
 
+use quadest_estimator::PARAMETER_COUNT;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -55,7 +56,7 @@ struct Study<'a> {
     results: &'a Results,
     estimators: Vec<String>,
     /// Per run: the final |error| fraction per estimator and parameter.
-    final_errors: Vec<Vec<[f64; 7]>>,
+    final_errors: Vec<Vec<[f64; PARAMETER_COUNT]>>,
 }
 
 impl<'a> Study<'a> {
@@ -163,7 +164,7 @@ fn send_envelopes(rec: &RecordingStream, study: &Study<'_>) -> Result<(), Box<dy
     let results = study.results;
     let points = results.curves_header.len().saturating_sub(3);
     for (k, name) in study.estimators.iter().enumerate() {
-        for param in quadest_sim::vehicle::PARAM_NAMES {
+        for param in quadest_estimator::PARAMETER_NAMES {
             let rows: Vec<&Vec<String>> = results
                 .curves
                 .iter()
@@ -218,7 +219,7 @@ fn send_histograms(rec: &RecordingStream, study: &Study<'_>) -> Result<(), rerun
     let n = study.estimators.len().max(1) as f64;
     let bar = BIN_WIDTH_DECADES / n;
     for (k, name) in study.estimators.iter().enumerate() {
-        for (p, param) in quadest_sim::vehicle::PARAM_NAMES.iter().enumerate() {
+        for (p, param) in quadest_estimator::PARAMETER_NAMES.iter().enumerate() {
             let mut counts = vec![0_u32; BIN_COUNT];
             for v in study.final_percent(k, p) {
                 counts[bin_of(v)] += 1;
@@ -299,7 +300,7 @@ fn send_scatters(
                 .filter(|(e, v)| !e.is_nan() && v.is_finite())
                 .map(|(e, v)| [scale(v, x_range, CHART_W), y_of(log_percent(e))])
                 .collect();
-            let param = quadest_sim::vehicle::PARAM_NAMES[p];
+            let param = quadest_estimator::PARAMETER_NAMES[p];
             rec.log_static(format!("{base}/{param}"), &Points2D::new(points).with_colors([color]).with_radii([0.9]))?;
             // The key, right of the chart.
             let key_y = 6.0 + 8.0 * p as f32;
@@ -385,7 +386,7 @@ fn fmt_percent(percent: f64) -> String {
 /// The viewer layout of `summary.rrd`.
 fn layout(estimators: &[String], varied: &[String], worst: &str) -> crate::recording::Layout {
     let mut props = Properties::default();
-    let envelopes: Vec<ContainerLike> = quadest_sim::vehicle::PARAM_NAMES
+    let envelopes: Vec<ContainerLike> = quadest_estimator::PARAMETER_NAMES
         .iter()
         .map(|param| {
             let view = TimeSeriesView::new(format!("{param} |error| over runs [log10 %]: median, p5–p95"))
@@ -404,7 +405,7 @@ fn layout(estimators: &[String], varied: &[String], worst: &str) -> crate::recor
         .map(|(k, name)| format!("{name} {}", PALETTE_NAMES[k % PALETTE_NAMES.len()]))
         .collect();
     let key = key.join(", ");
-    let histograms: Vec<ContainerLike> = quadest_sim::vehicle::PARAM_NAMES
+    let histograms: Vec<ContainerLike> = quadest_estimator::PARAMETER_NAMES
         .iter()
         .map(|param| {
             let title = format!("{param}: runs per bin of final |error| [log10 %: −2 = 0.01 %, 0 = 1 %] · {key}");

@@ -15,6 +15,7 @@
 //! (`ScalarAxis`, `PlotLegend`, logged at `view/{id}/{archetype}` as the Python SDK does) and [`Layout::send`]
 //! adds them to the blueprint store the SDK builds.
 
+use quadest_estimator::PARAMETER_COUNT as NUM_PARAMS;
 use rerun::blueprint::Blueprint;
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
@@ -27,7 +28,7 @@ use rerun::log::LogMsg;
 use rerun::{AsComponents as _, EntityPath, RecordingStream, RecordingStreamBuilder, SerializedComponentBatch};
 
 use super::SIM_TIMELINE;
-use super::paths::{self, NUM_PARAMS};
+use super::paths;
 
 /// Visible range of the signed-error plots: ±10 % [%]. The first transient (an estimate starting at 0 is −100 %)
 /// leaves the plot; what stays is the approach to 0 that the 5 % and 1 % criteria judge. Zooming out shows all.

@@ -4,14 +4,8 @@
 
 use rerun::{EntityPath, EntityPathPart};
 
-/// Names of the λmin blocks of P, in the order of [`crate::trace::EstimatorTrace::lambda_min_blocks`].
-pub(super) const LAMBDA_BLOCKS: [&str; 4] = ["a1", "a2_a3", "a4_a5", "a6_a7"];
-
 /// Axis names of a 3-vector, in array order.
 pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// Number of model parameters a1…a7.
-pub(super) const NUM_PARAMS: usize = 7;
 
 /// Least value of a `convergence` series: −4, i.e. 0.0001 % (an exact estimate would be −∞).
 pub(super) const LOG_ERROR_FLOOR: f64 = -4.0;
@@ -103,7 +97,7 @@ pub(super) fn excitation(estimator: &str) -> EntityPath {
     path(["excitation", estimator])
 }
 
-/// `excitation/{estimator}/lambda_min`: λmin of each block of P, one instance per block of [`LAMBDA_BLOCKS`].
+/// `excitation/{estimator}/lambda_min`: λmin of each block of P, one instance per block of [`crate::labels::BLOCK_LABELS`].
 pub(super) fn lambda_min(estimator: &str) -> EntityPath {
     path(["excitation", estimator, "lambda_min"])
 }

@@ -17,8 +17,11 @@ use rerun::{
     ViewCoordinates,
 };
 
-use super::paths::{self, AXES, LAMBDA_BLOCKS, NUM_PARAMS};
+use quadest_estimator::PARAMETER_COUNT;
+
+use super::paths::{self, AXES};
 use super::{RecordingError, SIM_TIMELINE};
+use crate::labels::BLOCK_LABELS;
 use crate::trace::{RecordingMeta, Trace};
 
 /// Colour of true values.
@@ -184,7 +187,7 @@ impl Source {
                 .iter()
                 .zip(&trace.truth_params[rows])
                 .map(|(x, t)| {
-                    (0..NUM_PARAMS).map(|i| log_error_percent(i, x[i], t[i])).fold(f64::NEG_INFINITY, nan_max)
+                    (0..PARAMETER_COUNT).map(|i| log_error_percent(i, x[i], t[i])).fold(f64::NEG_INFINITY, nan_max)
                 })
                 .collect(),
             Source::LambdaMin(e, b) => column(&est(e).lambda_min_blocks[r], b),
@@ -235,7 +238,7 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
             (format!("motor {} ESC telemetry", k + 1), PALETTE[(k + 4) % PALETTE.len()], Source::MotorTelemetry(k))
         })),
     ));
-    for i in 0..NUM_PARAMS {
+    for i in 0..PARAMETER_COUNT {
         all.push(Series::single(paths::param_truth(i), "truth", TRUTH_COLOR, Source::Truth(i)));
     }
     // The overview: one entity per parameter with a line per law, so its cost does not grow with the laws.
@@ -246,20 +249,20 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
             .map(|(e, &name)| (name.to_owned(), PALETTE[e % PALETTE.len()], source(e)))
             .collect::<Vec<_>>()
     };
-    for i in 0..NUM_PARAMS {
+    for i in 0..PARAMETER_COUNT {
         all.push(Series::overview(paths::param_log_error(i), per_law(&|e| Source::LogError(e, i))));
     }
     all.push(Series::overview(paths::largest_log_error(), per_law(&Source::WorstLogError)));
     for (e, &name) in estimators.iter().enumerate() {
         let color = PALETTE[e % PALETTE.len()];
-        for i in 0..NUM_PARAMS {
+        for i in 0..PARAMETER_COUNT {
             all.push(Series::single(paths::param_estimate(i, name), name, color, Source::Estimate(e, i)));
             let error = format!("{name} error [%]");
             all.push(Series::single(paths::param_error(i, name), error, color, Source::Error(e, i)));
         }
         all.push(Series::new(
             paths::lambda_min(name),
-            LAMBDA_BLOCKS
+            BLOCK_LABELS
                 .iter()
                 .enumerate()
                 .map(|(b, block)| (format!("λmin {block}"), PALETTE[b % PALETTE.len()], Source::LambdaMin(e, b))),

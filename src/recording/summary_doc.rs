@@ -4,7 +4,9 @@
 
 use std::fmt::Write as _;
 
-use super::paths::{self, NUM_PARAMS};
+use quadest_estimator::PARAMETER_COUNT;
+
+use super::paths;
 use crate::trace::Trace;
 
 /// The summary of a flown run (from [`crate::summary`]'s rows and verdicts, the same numbers as `quadest run`).
@@ -66,7 +68,7 @@ pub(super) fn trace_markdown(trace: &Trace, scenario_name: &str, outcome: &str) 
     let names: Vec<&str> = trace.estimators.iter().map(|e| e.name.as_str()).collect();
     let cell = |name: &str, param: &str| {
         let estimator = trace.estimators.iter().find(|e| e.name == name);
-        let index = (0..NUM_PARAMS).find(|&i| paths::param_name(i) == param);
+        let index = (0..PARAMETER_COUNT).find(|&i| paths::param_name(i) == param);
         let (Some(estimator), Some(i)) = (estimator, index) else { return "–".to_owned() };
         estimator
             .estimates
@@ -107,10 +109,10 @@ fn table(out: &mut String, title: &str, names: &[&str], cell: impl Fn(&str, &str
         let _ = writeln!(out, "No estimators.");
         return;
     }
-    let params: Vec<String> = (0..NUM_PARAMS).map(paths::param_name).collect();
+    let params: Vec<String> = (0..PARAMETER_COUNT).map(paths::param_name).collect();
     let _ = writeln!(out, "### {title}\n");
     let _ = writeln!(out, "| law | {} |", params.join(" | "));
-    let _ = writeln!(out, "|---|{}", "---:|".repeat(NUM_PARAMS));
+    let _ = writeln!(out, "|---|{}", "---:|".repeat(PARAMETER_COUNT));
     for name in names {
         let cells: Vec<String> = params.iter().map(|p| cell(name, p)).collect();
         let _ = writeln!(out, "| {name} | {} |", cells.join(" | "));

@@ -52,7 +52,11 @@ impl EstimatorFeed {
             }
             (InputSource::Rpm, Some(m)) => InputModel::Rpm(RotorModel::new(&m.to_config()).map_err(build)?),
             (InputSource::MotorModel | InputSource::Rpm, None) => {
-                return Err(build(format!("estimator {}: inputs: {} needs rotor_model", spec.name, spec.inputs.name())));
+                return Err(build(format!(
+                    "estimator {}: inputs: {} needs rotor_model",
+                    spec.name,
+                    spec.inputs.name()
+                )));
             }
             _ => InputModel::Direct,
         };

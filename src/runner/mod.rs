@@ -11,7 +11,7 @@ mod safety;
 mod stats;
 
 use nalgebra::{Vector3, Vector4};
-use quadest_estimator::Sample;
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT, Parameters, Sample};
 use quadest_sim::adaptive::CertaintyEquivalence;
 use quadest_sim::controller::{NavState, Setpoint, steps_per_tick};
 use quadest_sim::esc::EscTelemetry;
@@ -19,7 +19,7 @@ use quadest_sim::rig::{Rig, RigConfig, RigStep, nav_from_truth};
 use quadest_sim::signals::SignalSet;
 use quadest_sim::state::RigidState;
 use quadest_sim::trajectory::Reference;
-use quadest_sim::vehicle::{ModelParams, VehicleParams};
+use quadest_sim::vehicle::VehicleParams;
 use quadest_sim::wind::Wind;
 use quadest_sim::world::{InitialState, World, WorldConfig};
 
@@ -260,7 +260,7 @@ impl<'s> Flight<'s> {
         );
         let m = *self.sensors.latest();
         let airborne = self.is_airborne(&m, &rig_step);
-        let truth_params: [f64; 7] = self.vehicle.model_params().into();
+        let truth_params: [f64; PARAMETER_COUNT] = self.vehicle.model_params().into();
         let rpm = self.esc.as_mut().map(|esc| *esc.step(&rig_step.rotors.speeds_rad_s));
         let fed = self.feed_estimators(&rig_step, rpm.as_ref(), &m, airborne, truth.time_s, truth_params);
         self.adapt_controller(airborne, truth.time_s);
@@ -302,7 +302,7 @@ impl<'s> Flight<'s> {
         m: &Measurements,
         airborne: bool,
         t_s: f64,
-        truth_params: [f64; 7],
+        truth_params: [f64; PARAMETER_COUNT],
     ) -> Option<Sample> {
         let mut fed = None;
         for (k, feed) in self.feeds.iter_mut().enumerate() {
@@ -320,8 +320,8 @@ impl<'s> Flight<'s> {
         if let Some((k, ce)) = &mut self.adaptation {
             let usable = airborne && !self.bank.has_diverged(*k) && self.bank.has_estimates(*k);
             let latest = self.bank.latest(*k);
-            let estimate = usable.then(|| ModelParams::from(latest.estimate));
-            let excited = if usable { latest.excited } else { [false; 4] };
+            let estimate = usable.then(|| Parameters::from(latest.estimate));
+            let excited = if usable { latest.excited } else { [false; BLOCK_COUNT] };
             self.rig.controller_mut().set_params(ce.step(t_s, self.dt, estimate.as_ref(), excited));
         }
     }
@@ -333,7 +333,7 @@ impl<'s> Flight<'s> {
         m: &Measurements,
         rig_step: &RigStep,
         rpm: Option<Vector4<f64>>,
-        truth_params: [f64; 7],
+        truth_params: [f64; PARAMETER_COUNT],
     ) -> TraceRow {
         let q = truth.world_from_body.quaternion().coords;
         let out = &rig_step.rotors;

@@ -5,6 +5,7 @@ use std::collections::HashSet;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+// How a scenario file names an index into `quadest_estimator::Parameters` (the doc line is the schema's text).
 /// A model parameter `a1` … `a7`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -32,10 +33,11 @@ impl ParamName {
     }
     /// `"a1"` … `"a7"`.
     pub fn label(self) -> &'static str {
-        quadest_sim::vehicle::PARAM_NAMES[self.index()]
+        quadest_estimator::PARAMETER_NAMES[self.index()]
     }
 }
 
+// How a scenario file names a block of `quadest_estimator::BlockId::ALL` (the doc line is the schema's text).
 /// Excitation block of P.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -55,9 +57,9 @@ impl BlockName {
     pub fn index(self) -> usize {
         self as usize
     }
-    /// `"a1"`, `"a2_a3"`, `"a4_a5"`, `"a6_a7"`.
+    /// `"a1"`, `"a2_a3"`, `"a4_a5"`, `"a6_a7"` ([`crate::labels::BLOCK_LABELS`]).
     pub fn label(self) -> &'static str {
-        ["a1", "a2_a3", "a4_a5", "a6_a7"][self.index()]
+        crate::labels::BLOCK_LABELS[self.index()]
     }
 }
 
