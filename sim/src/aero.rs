@@ -77,7 +77,7 @@ pub struct AeroWrench {
     /// Force at the centre of mass [N], body frame.
     pub force_body_n: Vector3<f64>,
     /// Torque about the centre of mass [N·m], body frame.
-    pub torque_body_nm: Vector3<f64>,
+    pub torque_body_n_m: Vector3<f64>,
 }
 
 impl AeroConfig {
@@ -127,7 +127,7 @@ impl AeroConfig {
                 let v = air_velocity_body_m_s + rates_body_rad_s.cross(r);
                 let f = Vector3::new(-k_d * w * v.x, -k_d * w * v.y, -k_z * w * v.z);
                 out.force_body_n += f;
-                out.torque_body_nm += r.cross(&f);
+                out.torque_body_n_m += r.cross(&f);
             }
         }
         if self.has_body_drag() {

@@ -184,7 +184,7 @@ impl Rig {
                 &truth.angular_velocity_body_rad_s,
             );
             wrench.force_body_n += self.last_aero.force_body_n;
-            wrench.torque_body_nm += self.last_aero.torque_body_nm;
+            wrench.torque_body_n_m += self.last_aero.torque_body_n_m;
         }
         world.set_wrench(self.id, wrench)?;
         Ok(RigStep { commanded_inputs, rotors })
@@ -195,7 +195,7 @@ impl Rig {
 pub fn wrench_from_inputs(u: &Vector4<f64>, arm_length_m: f64) -> Wrench {
     Wrench {
         force_body_n: Vector3::new(0.0, 0.0, u[0]),
-        torque_body_nm: Vector3::new(arm_length_m * u[1], arm_length_m * u[2], u[3]),
+        torque_body_n_m: Vector3::new(arm_length_m * u[1], arm_length_m * u[2], u[3]),
         force_world_n: Vector3::zeros(),
     }
 }

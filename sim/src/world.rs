@@ -100,7 +100,7 @@ pub struct Wrench {
     /// Force at the centre of mass in the body frame [N] (rotor thrust is `(0, 0, U1)`).
     pub force_body_n: Vector3<f64>,
     /// Torque about the centre of mass in the body frame [N·m].
-    pub torque_body_nm: Vector3<f64>,
+    pub torque_body_n_m: Vector3<f64>,
     /// Additional force at the centre of mass in the world frame [N] (wind, disturbances).
     pub force_world_n: Vector3<f64>,
 }
@@ -330,7 +330,7 @@ impl World {
                 let world_from_body = slot.state.world_from_body;
                 let w = &slot.wrench;
                 let force_world = world_from_body * w.force_body_n + w.force_world_n;
-                let torque_world = world_from_body * w.torque_body_nm;
+                let torque_world = world_from_body * w.torque_body_n_m;
                 let h_mid = slot.angular_momentum_world + torque_world * (0.5 * dt);
                 let omega = midpoint_angvel(&world_from_body, &slot.params.inertia_vector_kg_m2(), &h_mid, dt);
                 slot.angular_momentum_world += torque_world * dt;

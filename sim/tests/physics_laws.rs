@@ -117,7 +117,7 @@ fn torques_follow_eulers_equations_with_a2_to_a7() {
         let (u2, u3, u4) = (0.05, -0.03, 0.004);
         for _ in 0..200 {
             world
-                .set_wrench(id, Wrench { torque_body_nm: Vector3::new(l * u2, l * u3, u4), ..Default::default() })
+                .set_wrench(id, Wrench { torque_body_n_m: Vector3::new(l * u2, l * u3, u4), ..Default::default() })
                 .unwrap();
             let before = *world.state(id).unwrap();
             world.step();
@@ -155,8 +155,8 @@ mod aero_terms {
         let a = all_on().wrench(KF, &positions(), &Vector4::repeat(w), &Vector3::zeros(), &Vector3::new(0.0, 0.0, r));
         let k_d = 44.57 * KF;
         let sum_r2: f64 = positions().iter().map(|p| p.norm_squared()).sum();
-        assert_relative_eq!(a.torque_body_nm.z, -k_d * w * r * sum_r2, max_relative = 1e-12);
-        assert!(a.force_body_n.norm() < 1e-15 && a.torque_body_nm.xy().norm() < 1e-15, "{a:?}");
+        assert_relative_eq!(a.torque_body_n_m.z, -k_d * w * r * sum_r2, max_relative = 1e-12);
+        assert!(a.force_body_n.norm() < 1e-15 && a.torque_body_n_m.xy().norm() < 1e-15, "{a:?}");
     }
 
     /// A roll rate p moves the hubs vertically at p·y_i: torque −k_z ω p Σ y_i² about x.
@@ -167,13 +167,13 @@ mod aero_terms {
         let pos = positions();
         let a = all_on().wrench(KF, &pos, &Vector4::repeat(w), &Vector3::zeros(), &Vector3::new(1.3, 0.0, 0.0));
         let sum_y2: f64 = pos.iter().map(|p| p.y * p.y).sum();
-        assert_relative_eq!(a.torque_body_nm.x, -k_z * w * 1.3 * sum_y2, max_relative = 1e-12);
+        assert_relative_eq!(a.torque_body_n_m.x, -k_z * w * 1.3 * sum_y2, max_relative = 1e-12);
         let a = all_on().wrench(KF, &pos, &Vector4::repeat(w), &Vector3::zeros(), &Vector3::new(0.0, -0.4, 0.0));
         let sum_x2: f64 = pos.iter().map(|p| p.x * p.x).sum();
-        assert_relative_eq!(a.torque_body_nm.y, -k_z * w * -0.4 * sum_x2, max_relative = 1e-12);
+        assert_relative_eq!(a.torque_body_n_m.y, -k_z * w * -0.4 * sum_x2, max_relative = 1e-12);
         // Switched off, nothing.
         let off = AeroConfig::default().wrench(KF, &pos, &Vector4::repeat(w), &Vector3::x(), &Vector3::x());
-        assert_eq!(off.force_body_n + off.torque_body_nm, Vector3::zeros());
+        assert_eq!(off.force_body_n + off.torque_body_n_m, Vector3::zeros());
     }
 
     /// Translation at v: H-force −k_d Σω_i v in the rotor plane, inflow −k_z Σω_i v_z, body drag −c v |v|.
