@@ -12,6 +12,7 @@
 pub mod atomic;
 pub mod bank;
 pub mod bench;
+pub mod field_error;
 pub mod flightlog;
 pub mod import;
 pub mod labels;

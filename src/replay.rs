@@ -15,6 +15,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::bank::{BankError, EstimatorBank};
+use crate::field_error::FieldError;
 use crate::flightlog::{FlightLog, format_f64, write_atomically};
 use crate::outcome::EstimatorRun;
 use crate::scenario::{EstimatorSpec, ScenarioError};
@@ -84,7 +85,7 @@ pub fn estimators_from_yaml(text: &str, path: &str) -> Result<EstimatorsFile, Sc
             invalid(format!("estimators[{i}].{field}"), reason).located(text)
         })?;
         crate::scenario::limits::check_estimator_name(&format!("estimators[{i}].name"), &spec.name)
-            .map_err(|(field, reason)| invalid(field, reason).located(text))?;
+            .map_err(|FieldError { field, reason }| invalid(field, reason).located(text))?;
         if raw.estimators[..i].iter().any(|other| other.name == spec.name) {
             return Err(invalid(format!("estimators[{i}].name"), format!("{:?} is used twice", spec.name)));
         }

@@ -7,6 +7,7 @@
 //! controller and the estimators are fed, and the accelerometer offset (mean minus +g on z) is subtracted from every
 //! accelerometer sample, for the estimators and the attitude filter alike.
 
+use crate::field_error::FieldError;
 use nalgebra::{UnitQuaternion, Vector3};
 use quadest_sim::attitude_filter::{AttitudeFilter, AttitudeFilterConfig, level_calibration};
 use quadest_sim::esc::EscTelemetryConfig;
@@ -273,21 +274,21 @@ impl SensorsSpec {
     }
 
     /// Checks every sensor against the physics rate; errors are `(field, reason)`.
-    pub fn validate(&self, physics_rate_hz: f64, gravity_m_s2: f64) -> Result<(), (String, String)> {
+    pub fn validate(&self, physics_rate_hz: f64, gravity_m_s2: f64) -> Result<(), FieldError> {
         self.imu_config().validate(physics_rate_hz).map_err(|e| ("imu".to_owned(), e.to_string()))?;
         self.mocap_config().validate(physics_rate_hz).map_err(|e| ("mocap".to_owned(), e.to_string()))?;
         self.attitude_filter.validate().map_err(|e| ("attitude_filter".to_owned(), e.to_string()))?;
         if !(self.noise_scale.is_finite() && self.noise_scale >= 0.0) {
-            return Err(("noise_scale".into(), format!("must be ≥ 0, got {}", self.noise_scale)));
+            return Err(FieldError::new("noise_scale", format!("must be ≥ 0, got {}", self.noise_scale)));
         }
         if let Some(rpm) = &self.rpm {
             rpm.validate(physics_rate_hz).map_err(|e| (format!("rpm.{}", e.field), e.reason))?;
         }
         if !(self.calibration_s.is_finite() && self.calibration_s >= 0.0) {
-            return Err(("calibration_s".into(), format!("must be ≥ 0, got {}", self.calibration_s)));
+            return Err(FieldError::new("calibration_s", format!("must be ≥ 0, got {}", self.calibration_s)));
         }
         if gravity_m_s2 <= 0.0 {
-            return Err(("attitude_filter".into(), "needs gravity_m_s2 > 0".into()));
+            return Err(FieldError::new("attitude_filter", "needs gravity_m_s2 > 0"));
         }
         Ok(())
     }

@@ -16,6 +16,7 @@ pub mod files;
 pub mod stats;
 pub mod summary_rrd;
 
+use crate::field_error::FieldError;
 pub use crate::scenario::monte_carlo::{AggregateExpectation, CURVE_INTERVAL_S, Distribution, MonteCarloSpec};
 use crate::scenario::monte_carlo::{CheckedStudy, set_numeric_field};
 use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT};
@@ -164,7 +165,7 @@ impl Study {
         let checked = scenario.monte_carlo.as_ref().ok_or_else(|| StudyError::NoMonteCarlo(path.to_owned()))?;
         let CheckedStudy { spec, runs, materialised, base_value } = checked
             .check(scenario, runs_override)
-            .map_err(|(field, reason)| StudyError::Invalid { path: path.to_owned(), field, reason })?;
+            .map_err(|FieldError { field, reason }| StudyError::Invalid { path: path.to_owned(), field, reason })?;
         Ok(Self {
             master_seed: spec.master_seed.unwrap_or(scenario.seed),
             scenario: materialised,

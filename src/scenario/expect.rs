@@ -1,5 +1,6 @@
 //! The `expect:` section: what must hold for a scenario to pass.
 
+use crate::field_error::FieldError;
 use std::collections::HashSet;
 
 use schemars::JsonSchema;
@@ -118,42 +119,45 @@ pub enum Expectation {
 
 impl Expectation {
     /// Checks names and times; errors are `(field, reason)`.
-    pub fn validate(&self, estimators: &HashSet<&str>, duration_s: f64) -> Result<(), (String, String)> {
+    pub fn validate(&self, estimators: &HashSet<&str>, duration_s: f64) -> Result<(), FieldError> {
         let known = |name: &str| {
             if estimators.contains(name) {
                 Ok(())
             } else {
                 let mut list: Vec<_> = estimators.iter().copied().collect();
                 list.sort_unstable();
-                Err(("estimator".to_owned(), format!("no estimator named {name:?} (known: {list:?})")))
+                Err(FieldError::new("estimator", format!("no estimator named {name:?} (known: {list:?})")))
             }
         };
         match self {
             Expectation::Converges { estimator, tolerance_percent, by_s, until_s, absolute_floor, .. } => {
                 known(estimator)?;
                 if !(tolerance_percent.is_finite() && *tolerance_percent > 0.0) {
-                    return Err(("tolerance_percent".into(), format!("must be > 0, got {tolerance_percent}")));
+                    return Err(FieldError::new("tolerance_percent", format!("must be > 0, got {tolerance_percent}")));
                 }
                 if !(absolute_floor.is_finite() && *absolute_floor >= 0.0) {
-                    return Err(("absolute_floor".into(), format!("must be ≥ 0, got {absolute_floor}")));
+                    return Err(FieldError::new("absolute_floor", format!("must be ≥ 0, got {absolute_floor}")));
                 }
                 if !(by_s.is_finite() && *by_s >= 0.0 && *by_s <= duration_s) {
-                    return Err(("by_s".into(), format!("must be within the run (0–{duration_s} s), got {by_s}")));
+                    return Err(FieldError::new(
+                        "by_s",
+                        format!("must be within the run (0–{duration_s} s), got {by_s}"),
+                    ));
                 }
                 if let Some(u) = until_s
                     && !(u.is_finite() && *u >= *by_s && *u <= duration_s)
                 {
-                    return Err(("until_s".into(), format!("must be in [by_s, duration_s], got {u}")));
+                    return Err(FieldError::new("until_s", format!("must be in [by_s, duration_s], got {u}")));
                 }
                 Ok(())
             }
             Expectation::Biased { estimator, min_percent, absolute_floor, .. } => {
                 known(estimator)?;
                 if !(absolute_floor.is_finite() && *absolute_floor >= 0.0) {
-                    return Err(("absolute_floor".into(), format!("must be ≥ 0, got {absolute_floor}")));
+                    return Err(FieldError::new("absolute_floor", format!("must be ≥ 0, got {absolute_floor}")));
                 }
                 if !(min_percent.is_finite() && *min_percent >= 0.0) {
-                    return Err(("min_percent".into(), format!("must be ≥ 0, got {min_percent}")));
+                    return Err(FieldError::new("min_percent", format!("must be ≥ 0, got {min_percent}")));
                 }
                 Ok(())
             }

@@ -2,18 +2,19 @@
 //! controller's own model, certainty-equivalence adaptation, wind and aerodynamics (issue 14).
 
 use super::Scenario;
+use crate::field_error::FieldError;
 
 /// Checks `controller.model`, `controller.use_estimates`, `controller.adaptation`, `wind` and `aero`; errors are
 /// (field path, reason).
-pub(super) fn validate(s: &Scenario) -> Result<(), (String, String)> {
+pub(super) fn validate(s: &Scenario) -> Result<(), FieldError> {
     let c = &s.controller;
     c.model.validate().map_err(|e| controller_field(&e))?;
     if let Some(name) = &c.use_estimates
         && !s.estimators.iter().any(|e| &e.name == name)
     {
         let known: Vec<&str> = s.estimators.iter().map(|e| e.name.as_str()).collect();
-        return Err((
-            "controller.use_estimates".into(),
+        return Err(FieldError::new(
+            "controller.use_estimates",
             format!("no estimator named {name:?} (estimators: {})", known.join(", ")),
         ));
     }
@@ -30,19 +31,18 @@ pub(super) fn validate(s: &Scenario) -> Result<(), (String, String)> {
         (format!("aero.{field}"), e.to_string())
     })?;
     if !s.wind.is_still() && !s.aero.rotor_drag && !s.aero.has_body_drag() {
-        return Err((
-            "wind".into(),
+        return Err(FieldError::new(
+            "wind",
             "moving air acts on the vehicle only through aerodynamic drag: switch on aero.rotor_drag or give \
-             aero.body_drag_coefficient_n_per_m2_s2"
-                .into(),
+             aero.body_drag_coefficient_n_per_m2_s2",
         ));
     }
     Ok(())
 }
 
-fn controller_field(e: &quadest_sim::controller::ControllerError) -> (String, String) {
+fn controller_field(e: &quadest_sim::controller::ControllerError) -> FieldError {
     let quadest_sim::controller::ControllerError::Invalid { field, .. } = e;
-    (format!("controller.{field}"), e.to_string())
+    FieldError::new(format!("controller.{field}"), e.to_string())
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@
 //! - A Monte Carlo study has at least one and at most [`MAX_MC_RUNS`] runs.
 
 use super::Scenario;
+use crate::field_error::FieldError;
 
 /// Largest magnitude of any floating-point value of a scenario. 1e12: far above any physical setting in SI units
 /// (a gain of 1e12 on a regressor of 1e-8 is still 1e4), far below where squares and products overflow.
@@ -72,7 +73,7 @@ const TRACE_ESTIMATOR_BYTES: f64 = 11.0 * 8.0 + 1.0;
 const HISTORY_POINT_BYTES: f64 = 15.0 * 8.0;
 
 /// Checks the bounds above; errors are `(field path, reason)`.
-pub fn check(scenario: &Scenario) -> Result<(), (String, String)> {
+pub fn check(scenario: &Scenario) -> Result<(), FieldError> {
     check_numbers(scenario)?;
     check_name("name", &scenario.name, true)?;
     for (i, est) in scenario.estimators.iter().enumerate() {
@@ -89,18 +90,18 @@ pub fn check(scenario: &Scenario) -> Result<(), (String, String)> {
 
 /// Checks an estimator name: letters, digits, `_` and `-`, at most [`MAX_NAME_CHARS`], not reserved; errors are
 /// `(field, reason)` with `field` as given.
-pub fn check_estimator_name(field: &str, name: &str) -> Result<(), (String, String)> {
+pub fn check_estimator_name(field: &str, name: &str) -> Result<(), FieldError> {
     check_name(field, name, false)?;
     if RESERVED_ESTIMATOR_NAMES.contains(&name) {
-        return Err((field.to_owned(), format!("{name:?} is reserved (the recording's truth series)")));
+        return Err(FieldError::new(field.to_owned(), format!("{name:?} is reserved (the recording's truth series)")));
     }
     Ok(())
 }
 
 /// Checks a Monte Carlo run count (the `monte_carlo.runs` field or `--runs`).
-pub fn check_mc_runs(field: &str, runs: u64) -> Result<(), (String, String)> {
+pub fn check_mc_runs(field: &str, runs: u64) -> Result<(), FieldError> {
     if runs == 0 || runs > MAX_MC_RUNS {
-        return Err((field.to_owned(), format!("must be between 1 and {MAX_MC_RUNS}, got {runs}")));
+        return Err(FieldError::new(field.to_owned(), format!("must be between 1 and {MAX_MC_RUNS}, got {runs}")));
     }
     Ok(())
 }
@@ -121,11 +122,11 @@ pub fn check_study_size(
     estimators: usize,
     varied: usize,
     curve_points: usize,
-) -> Result<(), (String, String)> {
+) -> Result<(), FieldError> {
     let bytes = study_bytes_estimate(runs, estimators, varied, curve_points);
     if bytes > MAX_STUDY_BYTES {
         let per_run = study_bytes_estimate(1, estimators, varied, curve_points);
-        return Err((
+        return Err(FieldError::new(
             field.to_owned(),
             format!(
                 "{runs} runs would hold about {:.1} GiB of results in memory when the study is finished or merged \
@@ -139,22 +140,22 @@ pub fn check_study_size(
     Ok(())
 }
 
-fn check_numbers(scenario: &Scenario) -> Result<(), (String, String)> {
+fn check_numbers(scenario: &Scenario) -> Result<(), FieldError> {
     let value = serde_yaml::to_value(scenario).map_err(|e| (String::new(), e.to_string()))?;
     let mut path = String::new();
     walk_numbers(&value, &mut path)
 }
 
-fn walk_numbers(value: &serde_yaml::Value, path: &mut String) -> Result<(), (String, String)> {
+fn walk_numbers(value: &serde_yaml::Value, path: &mut String) -> Result<(), FieldError> {
     use serde_yaml::Value as V;
     match value {
         V::Number(n) if n.is_f64() => {
             let x = n.as_f64().unwrap_or(f64::NAN);
             if !x.is_finite() {
-                return Err((path.clone(), format!("must be a finite number, got {x}")));
+                return Err(FieldError::new(path.clone(), format!("must be a finite number, got {x}")));
             }
             if x.abs() > MAX_ABS_VALUE || (x != 0.0 && x.abs() < MIN_ABS_NONZERO) {
-                return Err((
+                return Err(FieldError::new(
                     path.clone(),
                     format!(
                         "{x:e} is not a plausible setting (magnitudes between {MIN_ABS_NONZERO:e} and \
@@ -195,16 +196,19 @@ fn walk_numbers(value: &serde_yaml::Value, path: &mut String) -> Result<(), (Str
 }
 
 /// File-name safe: letters, digits, `_`, `-` (and `.` inside scenario names), not starting with `.` or `-`.
-fn check_name(field: &str, name: &str, dots: bool) -> Result<(), (String, String)> {
+fn check_name(field: &str, name: &str, dots: bool) -> Result<(), FieldError> {
     let shown = super::yaml_guard::excerpt(name);
     let count = name.chars().count();
     let allowed = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-' || (dots && c == '.');
     if count == 0 || count > MAX_NAME_CHARS {
-        return Err((field.to_owned(), format!("must have 1 to {MAX_NAME_CHARS} characters, got {count}")));
+        return Err(FieldError::new(
+            field.to_owned(),
+            format!("must have 1 to {MAX_NAME_CHARS} characters, got {count}"),
+        ));
     }
     if !name.chars().all(allowed) || name.starts_with(['.', '-']) {
         let what = if dots { "letters, digits, `_`, `-` and `.`" } else { "letters, digits, `_` and `-`" };
-        return Err((
+        return Err(FieldError::new(
             field.to_owned(),
             format!("must be file-name safe ({what}, not starting with `.` or `-`), got {shown:?}"),
         ));
@@ -212,12 +216,12 @@ fn check_name(field: &str, name: &str, dots: bool) -> Result<(), (String, String
     Ok(())
 }
 
-fn check_vehicle(scenario: &Scenario) -> Result<(), (String, String)> {
+fn check_vehicle(scenario: &Scenario) -> Result<(), FieldError> {
     let params = scenario.vehicle.model_params();
     for (i, a) in params.iter().enumerate() {
         if !(a.is_finite() && a.abs() <= MAX_ABS_VALUE) {
-            return Err((
-                "vehicle".to_owned(),
+            return Err(FieldError::new(
+                "vehicle",
                 format!("model parameter a{} = {a:e} is not plausible (mass, arm length and inertia)", i + 1),
             ));
         }
@@ -225,36 +229,39 @@ fn check_vehicle(scenario: &Scenario) -> Result<(), (String, String)> {
     Ok(())
 }
 
-fn check_flight_size(scenario: &Scenario) -> Result<(), (String, String)> {
+fn check_flight_size(scenario: &Scenario) -> Result<(), FieldError> {
     let rate = scenario.physics.rate_hz;
     if rate > MAX_PHYSICS_RATE_HZ {
-        return Err(("physics.rate_hz".to_owned(), format!("must be at most {MAX_PHYSICS_RATE_HZ} Hz, got {rate}")));
+        return Err(FieldError::new(
+            "physics.rate_hz",
+            format!("must be at most {MAX_PHYSICS_RATE_HZ} Hz, got {rate}"),
+        ));
     }
     let iterations = scenario.physics.solver_iterations;
     if iterations > MAX_SOLVER_ITERATIONS {
-        return Err((
-            "physics.solver_iterations".to_owned(),
+        return Err(FieldError::new(
+            "physics.solver_iterations",
             format!("must be at most {MAX_SOLVER_ITERATIONS}, got {iterations}"),
         ));
     }
     let duration = scenario.duration_s;
     let steps = duration * rate;
     if steps < 1.0 {
-        return Err((
-            "duration_s".to_owned(),
+        return Err(FieldError::new(
+            "duration_s",
             format!("{duration} s is shorter than one physics step at {rate} Hz: nothing would be flown"),
         ));
     }
     if steps > MAX_PHYSICS_STEPS {
-        return Err((
-            "duration_s".to_owned(),
+        return Err(FieldError::new(
+            "duration_s",
             format!("{duration} s at {rate} Hz is {steps:.3e} physics steps; at most {MAX_PHYSICS_STEPS:e} are flown"),
         ));
     }
     let bytes = trace_bytes_estimate(scenario);
     if bytes > MAX_TRACE_BYTES {
-        return Err((
-            "duration_s".to_owned(),
+        return Err(FieldError::new(
+            "duration_s",
             format!(
                 "the flight would keep about {:.1} GiB of trace in memory (at most {:.0} GiB): shorten duration_s \
                  or lower recording.rate_hz and the estimators' rate_hz",
@@ -266,15 +273,15 @@ fn check_flight_size(scenario: &Scenario) -> Result<(), (String, String)> {
     let calibration = scenario.sensors.calibration_s;
     let calibration_max = duration.max(MAX_CALIBRATION_FLOOR_S);
     if calibration > calibration_max {
-        return Err((
-            "sensors.calibration_s".to_owned(),
+        return Err(FieldError::new(
+            "sensors.calibration_s",
             format!("{calibration} s is longer than the flight and than {MAX_CALIBRATION_FLOOR_S} s"),
         ));
     }
     let calibration_steps = calibration * rate;
     if calibration_steps > MAX_CALIBRATION_STEPS {
-        return Err((
-            "sensors.calibration_s".to_owned(),
+        return Err(FieldError::new(
+            "sensors.calibration_s",
             format!(
                 "{calibration} s at {rate} Hz is {calibration_steps:.3e} calibration steps held in memory; at most \
                  {MAX_CALIBRATION_STEPS:e}"
@@ -284,14 +291,14 @@ fn check_flight_size(scenario: &Scenario) -> Result<(), (String, String)> {
     let mocap = scenario.sensors.mocap_config();
     let latency = mocap.latency_s;
     if latency >= duration {
-        return Err((
-            "sensors.mocap.latency_s".to_owned(),
+        return Err(FieldError::new(
+            "sensors.mocap.latency_s",
             format!("{latency} s is not shorter than the flight ({duration} s): no frame would arrive"),
         ));
     }
     if latency * mocap.rate_hz > MAX_MOCAP_FRAMES_IN_FLIGHT {
-        return Err((
-            "sensors.mocap.latency_s".to_owned(),
+        return Err(FieldError::new(
+            "sensors.mocap.latency_s",
             format!(
                 "{latency} s at {} Hz keeps {:.3e} frames in flight; at most {MAX_MOCAP_FRAMES_IN_FLIGHT:e}",
                 mocap.rate_hz,
@@ -335,20 +342,23 @@ pub fn check_memory(scenario: &Scenario) -> Result<(), String> {
     }
 }
 
-fn check_safety(scenario: &Scenario) -> Result<(), (String, String)> {
+fn check_safety(scenario: &Scenario) -> Result<(), FieldError> {
     let s = &scenario.safety;
     let positive = |field: &str, x: f64| {
         if x.is_finite() && x > 0.0 {
             Ok(())
         } else {
-            Err((format!("safety.{field}"), format!("must be > 0 (crash detection cannot be disabled), got {x}")))
+            Err(FieldError::new(
+                format!("safety.{field}"),
+                format!("must be > 0 (crash detection cannot be disabled), got {x}"),
+            ))
         }
     };
     positive("crash_speed_m_s", s.crash_speed_m_s)?;
     positive("max_tilt_deg", s.max_tilt_deg)?;
     positive("max_distance_m", s.max_distance_m)?;
     if s.max_tilt_deg > 180.0 {
-        return Err(("safety.max_tilt_deg".to_owned(), format!("must be at most 180°, got {}", s.max_tilt_deg)));
+        return Err(FieldError::new("safety.max_tilt_deg", format!("must be at most 180°, got {}", s.max_tilt_deg)));
     }
     Ok(())
 }

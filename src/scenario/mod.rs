@@ -15,6 +15,7 @@ pub mod yaml_guard;
 pub use estimators::{AttitudeSource, EstimatorSpec, GainSpec, InputSource, LawSpec, RegressorSpec, TranslationalSpec};
 pub use expect::{BlockName, Expectation, ParamName};
 
+use crate::field_error::FieldError;
 use std::path::Path;
 
 use quadest_sim::controller::ControllerConfig;
@@ -401,7 +402,7 @@ impl Scenario {
         }
         self.sensors
             .validate(rate, self.physics.gravity_m_s2)
-            .map_err(|(field, reason)| invalid(&format!("sensors.{field}"), reason))?;
+            .map_err(|FieldError { field, reason }| invalid(&format!("sensors.{field}"), reason))?;
         // The controller names its settings `controller.<gain>`; in a scenario they are `controller.gains.<gain>`.
         self.controller
             .gains
@@ -421,7 +422,7 @@ impl Scenario {
             .map_err(|e| invalid("recording.rate_hz", e.to_string()))?;
         for (i, event) in self.events.iter().enumerate() {
             validate_event(event, &self.vehicle)
-                .map_err(|(field, reason)| invalid(&format!("events[{i}].{field}"), reason))?;
+                .map_err(|FieldError { field, reason }| invalid(&format!("events[{i}].{field}"), reason))?;
         }
         let mut names = std::collections::HashSet::new();
         for (i, est) in self.estimators.iter().enumerate() {
@@ -442,14 +443,16 @@ impl Scenario {
                 ));
             }
         }
-        in_the_loop::validate(self).map_err(|(field, reason)| invalid(&field, reason))?;
+        in_the_loop::validate(self).map_err(|FieldError { field, reason }| invalid(&field, reason))?;
         for (i, e) in self.expect.iter().enumerate() {
             e.validate(&names, self.duration_s)
-                .map_err(|(field, reason)| invalid(&format!("expect[{i}].{field}"), reason))?;
+                .map_err(|FieldError { field, reason }| invalid(&format!("expect[{i}].{field}"), reason))?;
         }
-        limits::check(self).map_err(|(field, reason)| invalid(&field, reason))?;
+        limits::check(self).map_err(|FieldError { field, reason }| invalid(&field, reason))?;
         if let Some(study) = &self.monte_carlo {
-            study.check(self, None).map_err(|(field, reason)| invalid(&format!("monte_carlo.{field}"), reason))?;
+            study
+                .check(self, None)
+                .map_err(|FieldError { field, reason }| invalid(&format!("monte_carlo.{field}"), reason))?;
         }
         Ok(())
     }
@@ -460,7 +463,7 @@ impl Scenario {
     }
 }
 
-fn validate_event(event: &EventSpec, vehicle: &VehicleParams) -> Result<(), (String, String)> {
+fn validate_event(event: &EventSpec, vehicle: &VehicleParams) -> Result<(), FieldError> {
     let time = |t: f64| if t.is_finite() && t >= 0.0 { Ok(()) } else { Err(format!("must be ≥ 0, got {t}")) };
     match event {
         EventSpec::Payload { time_s, mass_change_kg, inertia_change_kg_m2 } => {
@@ -473,30 +476,30 @@ fn validate_event(event: &EventSpec, vehicle: &VehicleParams) -> Result<(), (Str
             // Name the change that makes the vehicle impossible: the mass alone, else the inertia.
             let mass_only = VehicleParams { mass_kg: after.mass_kg, ..vehicle.clone() };
             let field = if mass_only.validate().is_err() { "mass_change_kg" } else { "inertia_change_kg_m2" };
-            after.validate().map_err(|e| (field.to_owned(), format!("leaves an impossible vehicle: {e}")))
+            after.validate().map_err(|e| FieldError::new(field, format!("leaves an impossible vehicle: {e}")))
         }
         EventSpec::InertiaChange { time_s, inertia_kg_m2 } => {
             time(*time_s).map_err(|r| ("time_s".to_owned(), r))?;
             let after = VehicleParams { inertia_kg_m2: *inertia_kg_m2, ..vehicle.clone() };
-            after.validate().map_err(|e| ("inertia_kg_m2".to_owned(), e.to_string()))
+            after.validate().map_err(|e| FieldError::new("inertia_kg_m2", e.to_string()))
         }
         EventSpec::MotorDegradation { time_s, rotor, efficiency } => {
             time(*time_s).map_err(|r| ("time_s".to_owned(), r))?;
             if *rotor > 3 {
-                return Err(("rotor".to_owned(), format!("must be 0–3, got {rotor}")));
+                return Err(FieldError::new("rotor", format!("must be 0–3, got {rotor}")));
             }
             if !(efficiency.is_finite() && *efficiency > 0.0 && *efficiency <= 1.0) {
-                return Err(("efficiency".to_owned(), format!("must be in (0, 1], got {efficiency}")));
+                return Err(FieldError::new("efficiency", format!("must be in (0, 1], got {efficiency}")));
             }
             Ok(())
         }
         EventSpec::WindGust { start_s, duration_s, force_world_n } => {
             time(*start_s).map_err(|r| ("start_s".to_owned(), r))?;
             if !(duration_s.is_finite() && *duration_s > 0.0) {
-                return Err(("duration_s".to_owned(), format!("must be > 0, got {duration_s}")));
+                return Err(FieldError::new("duration_s", format!("must be > 0, got {duration_s}")));
             }
             if force_world_n.iter().any(|f| !f.is_finite()) {
-                return Err(("force_world_n".to_owned(), "must be finite".to_owned()));
+                return Err(FieldError::new("force_world_n", "must be finite".to_owned()));
             }
             Ok(())
         }

@@ -2,6 +2,7 @@
 //! (addressed by its path in the scenario, e.g. `vehicle.mass_kg` or `vehicle.inertia_kg_m2[2]`) and expectations
 //! on the aggregate.
 
+use crate::field_error::FieldError;
 use std::collections::BTreeMap;
 
 use rand::RngExt as _;
@@ -238,9 +239,9 @@ impl MonteCarloSpec {
     ///
     /// # Errors
     /// The field inside `monte_carlo` and why.
-    pub fn check(&self, scenario: &Scenario, runs_override: Option<u64>) -> Result<CheckedStudy, (String, String)> {
+    pub fn check(&self, scenario: &Scenario, runs_override: Option<u64>) -> Result<CheckedStudy, FieldError> {
         let spec = self.clone();
-        let invalid = |field: String, reason: String| (field, reason);
+        let invalid = |field: String, reason: String| FieldError { field, reason };
         let mut materialised = scenario.clone();
         materialised.sensors.imu = Some(scenario.sensors.imu_base());
         materialised.sensors.mocap = Some(scenario.sensors.mocap_base());
@@ -283,10 +284,10 @@ impl MonteCarloSpec {
             }
         }
         let runs = runs_override.unwrap_or(spec.runs);
-        super::limits::check_mc_runs("runs", runs).map_err(|(field, reason)| invalid(field, reason))?;
+        super::limits::check_mc_runs("runs", runs).map_err(|FieldError { field, reason }| invalid(field, reason))?;
         let points = (scenario.duration_s / CURVE_INTERVAL_S + 1e-9).floor() as usize;
         super::limits::check_study_size("runs", runs, scenario.estimators.len(), spec.vary.len(), points)
-            .map_err(|(field, reason)| invalid(field, reason))?;
+            .map_err(|FieldError { field, reason }| invalid(field, reason))?;
         Ok(CheckedStudy { spec, runs, materialised, base_value })
     }
 }
