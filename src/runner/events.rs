@@ -5,7 +5,7 @@ use quadest_sim::rig::Rig;
 use quadest_sim::vehicle::VehicleParams;
 use quadest_sim::world::World;
 
-use super::{RunError, build};
+use super::{RunError, build_error};
 use crate::scenario::EventSpec;
 
 /// When an event happens [s] (a gust: when it starts).
@@ -52,11 +52,11 @@ impl<'s> Events<'s> {
                     for (j, d) in vehicle.inertia_kg_m2.iter_mut().zip(inertia_change_kg_m2) {
                         *j += d;
                     }
-                    world.set_params(id, vehicle).map_err(build)?;
+                    world.set_params(id, vehicle).map_err(build_error)?;
                 }
                 EventSpec::InertiaChange { inertia_kg_m2, .. } => {
                     vehicle.inertia_kg_m2 = *inertia_kg_m2;
-                    world.set_params(id, vehicle).map_err(build)?;
+                    world.set_params(id, vehicle).map_err(build_error)?;
                 }
                 EventSpec::MotorDegradation { rotor, efficiency, .. } => {
                     rig.rotors_mut().set_efficiency(*rotor, *efficiency)

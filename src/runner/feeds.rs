@@ -7,7 +7,7 @@ use quadest_sim::controller::steps_per_tick;
 use quadest_sim::mpu6050::dlpf::{Dlpf, DlpfDesign, DlpfSensor};
 use quadest_sim::rig::{Rig, RigStep};
 
-use super::{RunError, build};
+use super::{RunError, build_error};
 use crate::scenario::{AttitudeSource, EstimatorSpec, InputSource};
 use crate::sensors::Measurements;
 
@@ -48,11 +48,11 @@ impl EstimatorFeed {
     pub(super) fn new(spec: &EstimatorSpec, physics_rate_hz: f64, rig: &Rig) -> Result<Self, RunError> {
         let input_model = match (spec.inputs, &spec.rotor_model) {
             (InputSource::MotorModel, Some(m)) => {
-                InputModel::Motor(MotorModel::new(RotorModel::new(&m.to_config()).map_err(build)?))
+                InputModel::Motor(MotorModel::new(RotorModel::new(&m.to_config()).map_err(build_error)?))
             }
-            (InputSource::Rpm, Some(m)) => InputModel::Rpm(RotorModel::new(&m.to_config()).map_err(build)?),
+            (InputSource::Rpm, Some(m)) => InputModel::Rpm(RotorModel::new(&m.to_config()).map_err(build_error)?),
             (InputSource::MotorModel | InputSource::Rpm, None) => {
-                return Err(build(format!(
+                return Err(build_error(format!(
                     "estimator {}: inputs: {} needs rotor_model",
                     spec.name,
                     spec.inputs.name()
@@ -63,7 +63,10 @@ impl EstimatorFeed {
         let alignment = match &spec.input_alignment {
             Some(a) => {
                 let design = DlpfDesign::cached(DlpfSensor::Gyro, a.gyro_dlpf_cfg).ok_or_else(|| {
-                    build(format!("estimator {}: no gyro DLPF design for DLPF_CFG {}", spec.name, a.gyro_dlpf_cfg))
+                    build_error(format!(
+                        "estimator {}: no gyro DLPF design for DLPF_CFG {}",
+                        spec.name, a.gyro_dlpf_cfg
+                    ))
                 })?;
                 let hover = rig.rotors().output().applied_inputs;
                 let (mut f0, mut f1) = (Dlpf::new(design), Dlpf::new(design));
@@ -74,7 +77,7 @@ impl EstimatorFeed {
             None => None,
         };
         Ok(Self {
-            divider: steps_per_tick("rate_hz", spec.rate_hz, physics_rate_hz).map_err(build)?,
+            divider: steps_per_tick("rate_hz", spec.rate_hz, physics_rate_hz).map_err(build_error)?,
             inputs: spec.inputs,
             attitude: spec.attitude,
             input_sum: Vector4::zeros(),

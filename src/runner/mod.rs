@@ -44,7 +44,8 @@ pub enum RunError {
     LogNeedsCommonSamples(String),
 }
 
-fn build(message: impl std::fmt::Display) -> RunError {
+/// A [`RunError::Build`] with `message`.
+fn build_error(message: impl std::fmt::Display) -> RunError {
     RunError::Build(message.to_string())
 }
 
@@ -134,9 +135,9 @@ impl<'s> Flight<'s> {
             start_in_hover: scenario.initial.in_air,
             aero: scenario.aero.clone(),
         };
-        let rig = Rig::new(world, &rig_config, origin_world_m).map_err(build)?;
+        let rig = Rig::new(world, &rig_config, origin_world_m).map_err(build_error)?;
         let reference = match &scenario.excitation.reference {
-            Some(config) => Reference::new(config).map_err(build)?,
+            Some(config) => Reference::new(config).map_err(build_error)?,
             None => Reference::hover(
                 Vector3::new(x0, y0, z0.max(vehicle.landing_gear_height_m + 0.5)),
                 scenario.initial.yaw_rad,
@@ -144,18 +145,18 @@ impl<'s> Flight<'s> {
         };
         let signals =
             SignalSet::new(&scenario.excitation.signals, scenario.controller.gains.rate_loop_hz, options.run_seed)
-                .map_err(build)?;
-        let truth0 = *world.state(rig.id()).map_err(build)?;
+                .map_err(build_error)?;
+        let truth0 = *world.state(rig.id()).map_err(build_error)?;
         let sensors =
-            SensorSuite::new(&scenario.sensors, physics_rate_hz, g, options.run_seed, &truth0).map_err(build)?;
+            SensorSuite::new(&scenario.sensors, physics_rate_hz, g, options.run_seed, &truth0).map_err(build_error)?;
         let esc = match &scenario.sensors.rpm {
             Some(config) => Some(
                 EscTelemetry::new(config, physics_rate_hz, options.run_seed, &rig.rotors().output().speeds_rad_s)
-                    .map_err(build)?,
+                    .map_err(build_error)?,
             ),
             None => None,
         };
-        let bank = EstimatorBank::new(&scenario.estimators, Some(physics_rate_hz), 0).map_err(build)?;
+        let bank = EstimatorBank::new(&scenario.estimators, Some(physics_rate_hz), 0).map_err(build_error)?;
         let feeds = scenario
             .estimators
             .iter()
@@ -165,19 +166,19 @@ impl<'s> Flight<'s> {
             check_common_samples(&bank, &feeds)?;
         }
         let record_divider =
-            steps_per_tick("recording.rate_hz", scenario.recording.rate_hz, physics_rate_hz).map_err(build)?;
+            steps_per_tick("recording.rate_hz", scenario.recording.rate_hz, physics_rate_hz).map_err(build_error)?;
         let trace = if options.record { bank.empty_trace() } else { Trace::default() };
         let adaptation = match &scenario.controller.use_estimates {
             Some(name) => {
                 let k = bank
                     .position(name)
-                    .ok_or_else(|| build(format!("controller.use_estimates: no estimator {name:?}")))?;
+                    .ok_or_else(|| build_error(format!("controller.use_estimates: no estimator {name:?}")))?;
                 let nominal = scenario.controller.model.nominal_params(&vehicle);
-                Some((k, CertaintyEquivalence::new(&scenario.controller.adaptation, nominal).map_err(build)?))
+                Some((k, CertaintyEquivalence::new(&scenario.controller.adaptation, nominal).map_err(build_error)?))
             }
             None => None,
         };
-        let wind = Wind::new(&scenario.wind, 1.0 / physics_rate_hz, options.run_seed).map_err(build)?;
+        let wind = Wind::new(&scenario.wind, 1.0 / physics_rate_hz, options.run_seed).map_err(build_error)?;
         Ok(Self {
             scenario,
             options,
@@ -219,7 +220,7 @@ impl<'s> Flight<'s> {
         self.events.apply_due(t, self.dt, &mut self.vehicle, &mut self.rig, world)?;
         let gust_world_n = self.events.gust_force_world_n(t);
         self.setpoint = self.reference.sample(t).into();
-        self.truth_before = *world.state(id).map_err(build)?;
+        self.truth_before = *world.state(id).map_err(build_error)?;
         let nav = match self.scenario.controller.feedback {
             Feedback::Truth => nav_from_truth(&self.truth_before),
             Feedback::Sensors => {
@@ -238,7 +239,7 @@ impl<'s> Flight<'s> {
         self.rig_step = Some(
             self.rig
                 .command_in_wind(world, &nav, &self.setpoint, &injected, &gust_world_n, &air_world_m_s)
-                .map_err(build)?,
+                .map_err(build_error)?,
         );
         Ok(())
     }
@@ -249,7 +250,7 @@ impl<'s> Flight<'s> {
         let Some(rig_step) = self.rig_step.take() else {
             return Ok(());
         };
-        let truth = *world.state(self.rig.id()).map_err(build)?;
+        let truth = *world.state(self.rig.id()).map_err(build_error)?;
         self.steps_done += 1;
         self.sensors.step(&truth);
         self.stats.add_step(
@@ -355,7 +356,8 @@ impl<'s> Flight<'s> {
         }
     }
 
-    fn finish(self) -> RunResult {
+    /// What the flight produced.
+    fn into_result(self) -> RunResult {
         RunResult {
             outcome: self.outcome.unwrap_or(Outcome::Completed),
             stats: self.stats.finish(self.steps_done, self.dt),
@@ -393,7 +395,7 @@ pub fn run_observed(
     observer: &mut dyn FnMut(&Trace),
 ) -> Result<RunResult, RunError> {
     let mut results = fly_batch(&[(scenario, options)], &[Vector3::zeros()], &mut |_, trace| observer(trace))?;
-    results.pop().ok_or_else(|| build("no result"))
+    results.pop().ok_or_else(|| build_error("no result"))
 }
 
 /// Flies several runs side by side in one rapier world (Monte Carlo batching). `origins_world_m[i]` places run
@@ -416,13 +418,16 @@ fn fly_batch(
         return Ok(Vec::new());
     };
     if origins_world_m.len() != runs.len() {
-        return Err(build(format!("{} origins for {} runs", origins_world_m.len(), runs.len())));
+        return Err(build_error(format!("{} origins for {} runs", origins_world_m.len(), runs.len())));
     }
     let config = world_config(first);
     if let Some((odd, _)) = runs.iter().find(|(s, _)| world_config(s) != config) {
-        return Err(build(format!("run {} has other physics settings than run {} in one batch", odd.name, first.name)));
+        return Err(build_error(format!(
+            "run {} has other physics settings than run {} in one batch",
+            odd.name, first.name
+        )));
     }
-    let mut world = World::new(config).map_err(build)?;
+    let mut world = World::new(config).map_err(build_error)?;
     let mut flights = Vec::with_capacity(runs.len());
     for ((scenario, options), origin) in runs.iter().zip(origins_world_m) {
         flights.push(Flight::new(scenario, *options, &mut world, *origin)?);
@@ -448,11 +453,11 @@ fn fly_batch(
                 observer(index, &flight.trace);
             }
             if was_running && flight.is_done() {
-                world.retire(flight.rig.id()).map_err(build)?;
+                world.retire(flight.rig.id()).map_err(build_error)?;
             }
         }
     }
-    Ok(flights.into_iter().map(Flight::finish).collect())
+    Ok(flights.into_iter().map(Flight::into_result).collect())
 }
 
 /// Flies `scenario` (already validated) with trace capture on, handing the growing trace to
