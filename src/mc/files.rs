@@ -133,7 +133,7 @@ fn run_row(r: &RunRecord) -> Vec<String> {
     row.push(r.reason.clone());
     row.push(num(r.duration_s));
     for e in &r.estimators {
-        for p in 0..7 {
+        for p in 0..PARAMETER_COUNT {
             row.push(num(e.final_error_fraction[p]));
             row.push(opt(e.t5_s[p]));
             row.push(opt(e.t1_s[p]));
@@ -378,12 +378,12 @@ pub fn parse_estimator_fields(fields: &[String], offset: usize) -> EstimatorReco
         lambda_min: [f64::NAN; BLOCK_COUNT],
         error_fraction_curves: Default::default(),
     };
-    for p in 0..7 {
+    for p in 0..PARAMETER_COUNT {
         rec.final_error_fraction[p] = f(3 * p).unwrap_or(f64::NAN);
         rec.t5_s[p] = f(3 * p + 1);
         rec.t1_s[p] = f(3 * p + 2);
     }
-    for b in 0..4 {
+    for b in 0..BLOCK_COUNT {
         rec.lambda_min[b] = f(21 + b).unwrap_or(f64::NAN);
     }
     rec

@@ -254,7 +254,7 @@ impl Study {
                     .map(|e| {
                         let mut rec = empty();
                         if let Some(last) = e.history.last() {
-                            for p in 0..7 {
+                            for p in 0..PARAMETER_COUNT {
                                 rec.final_error_fraction[p] = error_fraction(p, last.estimate[p], last.truth[p]);
                                 rec.t5_s[p] = time_to_stay_within(e, p, 0.05);
                                 rec.t1_s[p] = time_to_stay_within(e, p, 0.01);
@@ -269,7 +269,7 @@ impl Study {
                             }
                             if cursor > 0 && t <= r.stats.duration_s + 1e-9 {
                                 let h = &e.history[cursor - 1];
-                                for p in 0..7 {
+                                for p in 0..PARAMETER_COUNT {
                                     rec.error_fraction_curves[p][k] = error_fraction(p, h.estimate[p], h.truth[p]);
                                 }
                             }

@@ -290,7 +290,7 @@ fn send_scatters(
             format!("{base}/ticks"),
             &Points2D::new(tick_positions).with_labels(tick_labels).with_radii([0.01]).with_colors([grey]),
         )?;
-        for p in 0..7 {
+        for p in 0..PARAMETER_COUNT {
             let color = Color::from_rgb(PARAM_COLORS[p][0], PARAM_COLORS[p][1], PARAM_COLORS[p][2]);
             let points: Vec<[f32; 2]> = study
                 .final_errors
