@@ -15,8 +15,12 @@
 //!   paths and flight-log columns, and `truth` is reserved.
 //! - A Monte Carlo study has at least one and at most [`MAX_MC_RUNS`] runs.
 
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT};
+
 use super::Scenario;
 use crate::field_error::FieldError;
+use crate::outcome::EstimatePoint;
+use crate::trace::TraceRow;
 
 /// Largest magnitude of any floating-point value of a scenario. 1e12: far above any physical setting in SI units
 /// (a gain of 1e12 on a regressor of 1e-8 is still 1e4), far below where squares and products overflow.
@@ -65,12 +69,15 @@ pub const MAX_NAME_CHARS: usize = 100;
 /// Estimator names that would collide with the recording's own entities (`params/a1/truth`).
 pub const RESERVED_ESTIMATOR_NAMES: &[&str] = &["truth"];
 
-/// Bytes one recorded sample takes in the trace, without estimators: 45 f64 columns.
-const TRACE_SAMPLE_BYTES: f64 = 45.0 * 8.0;
-/// Bytes per estimator per recorded sample: 7 estimates, 4 λmin, 1 flag.
-const TRACE_ESTIMATOR_BYTES: f64 = 11.0 * 8.0 + 1.0;
-/// Bytes per estimator tick of its history: time, 7 estimates, 7 truths.
-const HISTORY_POINT_BYTES: f64 = 15.0 * 8.0;
+/// Bytes one recorded sample takes in the trace, without estimators: one [`TraceRow`] (every vehicle signal).
+const TRACE_SAMPLE_BYTES: f64 = std::mem::size_of::<TraceRow>() as f64;
+/// Bytes per estimator per recorded sample: its estimates, λmin per block and the `active` flag (each a column of
+/// its own, so without the padding of [`crate::trace::EstimatorSample`]).
+const TRACE_ESTIMATOR_BYTES: f64 = (std::mem::size_of::<[f64; PARAMETER_COUNT]>()
+    + std::mem::size_of::<[f64; BLOCK_COUNT]>()
+    + std::mem::size_of::<bool>()) as f64;
+/// Bytes per estimator tick of its history: one [`EstimatePoint`] (time, estimates, truths).
+const HISTORY_POINT_BYTES: f64 = std::mem::size_of::<EstimatePoint>() as f64;
 
 /// Checks the bounds above; errors are `(field path, reason)`.
 pub fn check(scenario: &Scenario) -> Result<(), FieldError> {
