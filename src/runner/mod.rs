@@ -7,6 +7,7 @@
 
 mod events;
 mod feeds;
+mod recorder;
 mod safety;
 mod stats;
 
@@ -25,6 +26,7 @@ use quadest_sim::world::{InitialState, World, WorldConfig};
 
 use self::events::Events;
 use self::feeds::EstimatorFeed;
+use self::recorder::Recorder;
 use self::stats::StatsAccumulator;
 use crate::bank::EstimatorBank;
 use crate::outcome::{LogRow, Outcome, RunResult};
@@ -78,7 +80,6 @@ pub const BATCH_SPACING_M: f64 = 100.0;
 /// One vehicle's flight through a scenario, in a world it may share with other flights.
 struct Flight<'s> {
     scenario: &'s Scenario,
-    options: RunOptions,
     dt: f64,
     g: f64,
     total_steps: u64,
@@ -99,15 +100,18 @@ struct Flight<'s> {
     /// The estimator (index) whose estimates the controller uses, and the adaptation law.
     adaptation: Option<(usize, CertaintyEquivalence)>,
     stats: StatsAccumulator,
-    record_divider: u64,
-    trace: Trace,
-    log: Vec<LogRow>,
+    recorder: Recorder,
     outcome: Option<Outcome>,
     steps_done: u64,
-    // Per-step hand-over from `before_step` to `after_step`.
+    /// What `before_step` hands to `after_step` for the physics step in between.
+    step: Option<StepInFlight>,
+}
+
+/// The physics step being flown: the true state before it, the setpoint and what the rig commanded.
+struct StepInFlight {
     truth_before: RigidState,
     setpoint: Setpoint,
-    rig_step: Option<RigStep>,
+    rig_step: RigStep,
 }
 
 impl<'s> Flight<'s> {
@@ -167,7 +171,7 @@ impl<'s> Flight<'s> {
         }
         let record_divider =
             steps_per_tick("recording.rate_hz", scenario.recording.rate_hz, physics_rate_hz).map_err(build_error)?;
-        let trace = if options.record { bank.empty_trace() } else { Trace::default() };
+        let recorder = Recorder::new(&options, record_divider, bank.empty_trace());
         let adaptation = match &scenario.controller.use_estimates {
             Some(name) => {
                 let k = bank
@@ -181,7 +185,6 @@ impl<'s> Flight<'s> {
         let wind = Wind::new(&scenario.wind, 1.0 / physics_rate_hz, options.run_seed).map_err(build_error)?;
         Ok(Self {
             scenario,
-            options,
             dt: 1.0 / physics_rate_hz,
             g,
             total_steps: (scenario.duration_s * physics_rate_hz).round() as u64,
@@ -197,14 +200,10 @@ impl<'s> Flight<'s> {
             feeds,
             adaptation,
             stats: StatsAccumulator::default(),
-            record_divider,
-            trace,
-            log: Vec::new(),
+            recorder,
             outcome: None,
             steps_done: 0,
-            truth_before: truth0,
-            setpoint: Setpoint::hold(truth0.position_world_m),
-            rig_step: None,
+            step: None,
         })
     }
 
@@ -219,10 +218,10 @@ impl<'s> Flight<'s> {
         let t = self.steps_done as f64 * self.dt;
         self.events.apply_due(t, self.dt, &mut self.vehicle, &mut self.rig, world)?;
         let gust_world_n = self.events.gust_force_world_n(t);
-        self.setpoint = self.reference.sample(t).into();
-        self.truth_before = *world.state(id).map_err(build_error)?;
+        let setpoint: Setpoint = self.reference.sample(t).into();
+        let truth_before = *world.state(id).map_err(build_error)?;
         let nav = match self.scenario.controller.feedback {
-            Feedback::Truth => nav_from_truth(&self.truth_before),
+            Feedback::Truth => nav_from_truth(&truth_before),
             Feedback::Sensors => {
                 let m = self.sensors.latest();
                 NavState {
@@ -236,25 +235,25 @@ impl<'s> Flight<'s> {
         let injected: Vector4<f64> = self.signals.value(t);
         let air_world_m_s = self.wind.velocity_world_m_s();
         self.wind.step();
-        self.rig_step = Some(
-            self.rig
-                .command_in_wind(world, &nav, &self.setpoint, &injected, &gust_world_n, &air_world_m_s)
-                .map_err(build_error)?,
-        );
+        let rig_step = self
+            .rig
+            .command_in_wind(world, &nav, &setpoint, &injected, &gust_world_n, &air_world_m_s)
+            .map_err(build_error)?;
+        self.step = Some(StepInFlight { truth_before, setpoint, rig_step });
         Ok(())
     }
 
     /// Everything after the physics step: sensors, statistics, estimators, controller adaptation, flight log,
     /// trace, crash checks.
     fn after_step(&mut self, world: &World) -> Result<(), RunError> {
-        let Some(rig_step) = self.rig_step.take() else {
+        let Some(StepInFlight { truth_before, setpoint, rig_step }) = self.step.take() else {
             return Ok(());
         };
         let truth = *world.state(self.rig.id()).map_err(build_error)?;
         self.steps_done += 1;
         self.sensors.step(&truth);
         self.stats.add_step(
-            &(truth.position_world_m - self.setpoint.position_world_m),
+            &(truth.position_world_m - setpoint.position_world_m),
             &truth.velocity_world_m_s,
             rig_step.rotors.saturation,
             self.dt,
@@ -265,20 +264,25 @@ impl<'s> Flight<'s> {
         let rpm = self.esc.as_mut().map(|esc| *esc.step(&rig_step.rotors.speeds_rad_s));
         let fed = self.feed_estimators(&rig_step, rpm.as_ref(), &m, airborne, truth.time_s, truth_params);
         self.adapt_controller(airborne, truth.time_s);
-        if self.options.capture_log
+        if self.recorder.captures_log()
             && let Some(sample) = fed
         {
             let estimates = self.bank.estimates_unless_diverged();
-            self.log.push(LogRow { sample, position_world_m: m.position_world_m, truth: truth_params, estimates });
+            self.recorder.push_log(LogRow {
+                sample,
+                position_world_m: m.position_world_m,
+                truth: truth_params,
+                estimates,
+            });
         }
-        if self.options.record && self.steps_done.is_multiple_of(self.record_divider) {
-            let row = self.trace_row(&truth, &m, &rig_step, rpm, truth_params);
-            self.trace.push(&row, self.bank.trace_samples(airborne));
+        if self.recorder.row_due(self.steps_done) {
+            let row = self.trace_row(&truth, &m, &setpoint, &rig_step, rpm, truth_params);
+            self.recorder.push_row(&row, self.bank.trace_samples(airborne));
         }
         self.outcome = safety::check(
             &self.scenario.safety,
             &truth,
-            &self.truth_before,
+            &truth_before,
             self.vehicle.landing_gear_height_m,
             truth.time_s,
         );
@@ -332,6 +336,7 @@ impl<'s> Flight<'s> {
         &self,
         truth: &RigidState,
         m: &Measurements,
+        setpoint: &Setpoint,
         rig_step: &RigStep,
         rpm: Option<Vector4<f64>>,
         truth_params: [f64; PARAMETER_COUNT],
@@ -343,7 +348,7 @@ impl<'s> Flight<'s> {
             position_world_m: truth.position_world_m.into(),
             world_from_body_xyzw: [q.x, q.y, q.z, q.w],
             velocity_world_m_s: truth.velocity_world_m_s.into(),
-            reference_position_world_m: self.setpoint.position_world_m.into(),
+            reference_position_world_m: setpoint.position_world_m.into(),
             rates_true_body_rad_s: truth.angular_velocity_body_rad_s.into(),
             gyro_body_rad_s: m.gyro_body_rad_s.into(),
             specific_force_true_body_m_s2: truth.specific_force_body_m_s2(self.g).into(),
@@ -358,12 +363,13 @@ impl<'s> Flight<'s> {
 
     /// What the flight produced.
     fn into_result(self) -> RunResult {
+        let (trace, log) = self.recorder.into_parts();
         RunResult {
             outcome: self.outcome.unwrap_or(Outcome::Completed),
             stats: self.stats.finish(self.steps_done, self.dt),
             estimators: self.bank.into_runs(),
-            trace: self.trace,
-            log: self.log,
+            trace,
+            log,
         }
     }
 }
@@ -446,11 +452,11 @@ fn fly_batch(
         }
         world.step();
         for (index, flight) in flights.iter_mut().enumerate() {
-            let was_running = flight.rig_step.is_some();
-            let samples = flight.trace.len();
+            let was_running = flight.step.is_some();
+            let samples = flight.recorder.trace().len();
             flight.after_step(&world)?;
-            if flight.trace.len() != samples {
-                observer(index, &flight.trace);
+            if flight.recorder.trace().len() != samples {
+                observer(index, flight.recorder.trace());
             }
             if was_running && flight.is_done() {
                 world.retire(flight.rig.id()).map_err(build_error)?;
