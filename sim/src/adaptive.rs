@@ -22,10 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use quadest_estimator::Parameters;
-
-/// Parameter indices of each block of the information matrix.
-pub const BLOCKS: [&[usize]; 4] = [&[0], &[1, 2], &[3, 4], &[5, 6]];
+use quadest_estimator::{BLOCK_COUNT, BlockId, Parameters};
 
 /// What a block uses while its estimate is not trusted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
@@ -106,8 +103,8 @@ pub struct CertaintyEquivalence {
     nominal: Parameters,
     current: Parameters,
     held: Parameters,
-    excited_since_s: [Option<f64>; 4],
-    trusted: [bool; 4],
+    excited_since_s: [Option<f64>; BLOCK_COUNT],
+    trusted: [bool; BLOCK_COUNT],
 }
 
 /// Indices of the gains (a1, a2, a4, a6), adapted in log space.
@@ -133,8 +130,8 @@ impl CertaintyEquivalence {
             nominal,
             current: nominal,
             held: nominal,
-            excited_since_s: [None; 4],
-            trusted: [false; 4],
+            excited_since_s: [None; BLOCK_COUNT],
+            trusted: [false; BLOCK_COUNT],
         })
     }
 
@@ -144,7 +141,7 @@ impl CertaintyEquivalence {
     }
 
     /// Which blocks currently follow their estimate.
-    pub fn trusted(&self) -> [bool; 4] {
+    pub fn trusted(&self) -> [bool; BLOCK_COUNT] {
         self.trusted
     }
 
@@ -159,8 +156,14 @@ impl CertaintyEquivalence {
 
     /// Advances by `dt_s` at time `time_s` with the estimator's latest `estimate` (None: none yet, or the
     /// estimator stopped) and its per-block verdict `excited`; returns the parameters for the controller.
-    pub fn step(&mut self, time_s: f64, dt_s: f64, estimate: Option<&Parameters>, excited: [bool; 4]) -> Parameters {
-        for (b, block) in BLOCKS.iter().enumerate() {
+    pub fn step(
+        &mut self,
+        time_s: f64,
+        dt_s: f64,
+        estimate: Option<&Parameters>,
+        excited: [bool; BLOCK_COUNT],
+    ) -> Parameters {
+        for (b, block) in BlockId::ALL.iter().map(|id| id.parameters()).enumerate() {
             let finite = estimate.is_some_and(|e| block.iter().all(|&i| e[i].is_finite()));
             if excited[b] && finite {
                 self.excited_since_s[b].get_or_insert(time_s);
