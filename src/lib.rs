@@ -16,6 +16,8 @@ pub mod field_error;
 pub mod flightlog;
 pub mod import;
 pub mod labels;
+#[cfg(test)]
+mod layering;
 pub mod mc;
 pub mod metric;
 pub mod outcome;
