@@ -4,6 +4,10 @@
 //! excitation → rotors → physics step → sensors → (at each estimator's rate, while airborne) estimator updates →
 //! (at the recording rate) one trace sample → crash checks. A crash or a non-finite state ends the flight with
 //! outcome `crashed` or `diverged`; everything recorded up to then is kept.
+//!
+//! A `Flight` sequences these steps; each job has a home of its own: due events (`events`), what each estimator is
+//! fed (`feeds`), feeding the estimators and keeping their histories ([`crate::bank`], shared with the replay), the
+//! trace and flight log (`recorder`), tracking statistics (`stats`) and the crash checks (`safety`).
 
 mod events;
 mod feeds;
