@@ -10,11 +10,17 @@
 )]
 
 pub mod atomic;
+pub mod bank;
 pub mod bench;
+pub mod field_error;
 pub mod flightlog;
 pub mod import;
+pub mod labels;
+#[cfg(test)]
+mod layering;
 pub mod mc;
 pub mod metric;
+pub mod outcome;
 pub mod plausibility;
 pub mod recording;
 pub mod replay;

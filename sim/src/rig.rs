@@ -10,7 +10,9 @@ use nalgebra::{Vector3, Vector4};
 use crate::aero::{AeroConfig, AeroWrench};
 use crate::controller::{Controller, ControllerConfig, ControllerError, NavState, Setpoint};
 use crate::rotor::{RotorConfig, RotorError, RotorOutput, Rotors};
-use crate::vehicle::{ModelParams, VehicleParams};
+use quadest_estimator::Parameters;
+
+use crate::vehicle::VehicleParams;
 use crate::world::{InitialState, VehicleId, World, WorldError, Wrench};
 
 /// Why a rig could not be built.
@@ -37,7 +39,7 @@ pub struct RigConfig {
     /// Flight controller.
     pub controller: ControllerConfig,
     /// Model parameters the controller uses for its model terms (nominal: the vehicle's own truth).
-    pub controller_params: ModelParams,
+    pub controller_params: Parameters,
     /// Initial state, relative to the rig's origin.
     pub initial: InitialState,
     /// True when the vehicle starts in the air with rotors spun up to hover (false: on the ground, rotors still).
@@ -65,9 +67,7 @@ impl RigConfig {
 /// What a rig commanded and what its rotors made, for one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigStep {
-    /// Inputs the controller commanded (before injected excitation) `(U1, U2, U3 [N], U4 [N·m])`.
-    pub controller_inputs: Vector4<f64>,
-    /// Commanded inputs including the injected excitation: what the flight controller sends to the mixer and
+    /// Inputs the controller commanded plus the injected excitation `(U1, U2, U3 [N], U4 [N·m])`: what the flight controller sends to the mixer and
     /// what an estimator fed "commanded" inputs sees.
     pub commanded_inputs: Vector4<f64>,
     /// What the rotors made (applied inputs, thrusts, speeds, saturation).
@@ -81,7 +81,6 @@ pub struct Rig {
     rotors: Rotors,
     controller: Controller,
     dt_s: f64,
-    last: Option<RigStep>,
     aero: AeroConfig,
     thrust_coefficient_n_per_rad2_s2: f64,
     last_aero: AeroWrench,
@@ -107,7 +106,6 @@ impl Rig {
             rotors,
             controller,
             dt_s: world.dt_s(),
-            last: None,
             aero: config.aero.clone(),
             thrust_coefficient_n_per_rad2_s2: config.rotors.thrust_coefficient_n_per_rad2_s2,
             last_aero: AeroWrench::default(),
@@ -137,11 +135,6 @@ impl Rig {
     /// The rotors (e.g. to degrade one in an event).
     pub fn rotors_mut(&mut self) -> &mut Rotors {
         &mut self.rotors
-    }
-
-    /// What happened in the last call to [`Rig::command`].
-    pub fn last(&self) -> Option<&RigStep> {
-        self.last.as_ref()
     }
 
     /// The aerodynamic wrench of the last step (zero when every effect is off).
@@ -174,8 +167,7 @@ impl Rig {
         external_force_world_n: &Vector3<f64>,
         wind_world_m_s: &Vector3<f64>,
     ) -> Result<RigStep, RigError> {
-        let controller_inputs = self.controller.step(nav, setpoint);
-        let commanded_inputs = controller_inputs + injected;
+        let commanded_inputs = self.controller.step(nav, setpoint) + injected;
         let rotors = self.rotors.step(&commanded_inputs, self.dt_s);
         let arm = world.params(self.id)?.arm_length_m;
         let mut wrench = wrench_from_inputs(&rotors.applied_inputs, arm);
@@ -192,12 +184,10 @@ impl Rig {
                 &truth.angular_velocity_body_rad_s,
             );
             wrench.force_body_n += self.last_aero.force_body_n;
-            wrench.torque_body_nm += self.last_aero.torque_body_nm;
+            wrench.torque_body_n_m += self.last_aero.torque_body_n_m;
         }
         world.set_wrench(self.id, wrench)?;
-        let step = RigStep { controller_inputs, commanded_inputs, rotors };
-        self.last = Some(step);
-        Ok(step)
+        Ok(RigStep { commanded_inputs, rotors })
     }
 }
 
@@ -205,7 +195,7 @@ impl Rig {
 pub fn wrench_from_inputs(u: &Vector4<f64>, arm_length_m: f64) -> Wrench {
     Wrench {
         force_body_n: Vector3::new(0.0, 0.0, u[0]),
-        torque_body_nm: Vector3::new(arm_length_m * u[1], arm_length_m * u[2], u[3]),
+        torque_body_n_m: Vector3::new(arm_length_m * u[1], arm_length_m * u[2], u[3]),
         force_world_n: Vector3::zeros(),
     }
 }

@@ -13,11 +13,13 @@
 //! resumed study gives the same summary as an uninterrupted one).
 
 pub mod files;
-pub mod spec;
 pub mod stats;
 pub mod summary_rrd;
 
-pub use spec::{AggregateExpectation, Distribution, MonteCarloSpec};
+use crate::field_error::FieldError;
+pub use crate::scenario::monte_carlo::{AggregateExpectation, CURVE_INTERVAL_S, Distribution, MonteCarloSpec};
+use crate::scenario::monte_carlo::{CheckedStudy, set_numeric_field};
+use quadest_estimator::{BLOCK_COUNT, PARAMETER_COUNT};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -26,15 +28,13 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::metric::error_fraction;
-use crate::runner::{BATCH_SPACING_M, Outcome, RunOptions, RunResult, run_batch};
+use crate::outcome::{Outcome, RunResult};
+use crate::runner::{BATCH_SPACING_M, RunOptions, run_batch};
 use crate::scenario::Scenario;
 use crate::summary::time_to_stay_within;
 
 /// Runs flown together in one rapier world.
 pub const BATCH_SIZE: u64 = 32;
-
-/// Interval of the stored error curves [s].
-pub const CURVE_INTERVAL_S: f64 = 0.5;
 
 /// Why a study could not be set up or its files handled.
 #[derive(Debug, thiserror::Error)]
@@ -143,15 +143,15 @@ pub struct RunRecord {
 #[derive(Debug, Clone, PartialEq)]
 pub struct EstimatorRecord {
     /// Final error per parameter as a fraction ([`crate::metric::error_fraction`]); NaN if it never ran.
-    pub final_error_fraction: [f64; 7],
+    pub final_error_fraction: [f64; PARAMETER_COUNT],
     /// Time from which the error stays within 5 % [s].
-    pub t5_s: [Option<f64>; 7],
+    pub t5_s: [Option<f64>; PARAMETER_COUNT],
     /// Time from which the error stays within 1 % [s].
-    pub t1_s: [Option<f64>; 7],
+    pub t1_s: [Option<f64>; PARAMETER_COUNT],
     /// Final λmin per block.
-    pub lambda_min: [f64; 4],
+    pub lambda_min: [f64; BLOCK_COUNT],
     /// Error as a fraction ([`crate::metric::error_fraction`]) at k · [`CURVE_INTERVAL_S`], per parameter.
-    pub error_fraction_curves: [Vec<f64>; 7],
+    pub error_fraction_curves: [Vec<f64>; PARAMETER_COUNT],
 }
 
 impl Study {
@@ -162,54 +162,10 @@ impl Study {
         path: &str,
         runs_override: Option<u64>,
     ) -> Result<Self, StudyError> {
-        let spec = scenario.monte_carlo.clone().ok_or_else(|| StudyError::NoMonteCarlo(path.to_owned()))?;
-        let invalid = |field: String, reason: String| StudyError::Invalid { path: path.to_owned(), field, reason };
-        let mut materialised = scenario.clone();
-        materialised.sensors.imu = Some(scenario.sensors.imu_base());
-        materialised.sensors.mocap = Some(scenario.sensors.mocap_base());
-        materialised.monte_carlo = None;
-        let mut base_value = serde_json::to_value(&materialised)
-            .map_err(|e| invalid("vary".into(), format!("cannot address the scenario's fields: {e}")))?;
-        for (field, dist) in &spec.vary {
-            let at = format!("vary.{field:?}");
-            if field.starts_with("physics.") || field == "seed" || field.starts_with("monte_carlo") {
-                return Err(invalid(at, "physics settings, the seed and monte_carlo itself cannot vary".into()));
-            }
-            dist.validate().map_err(|r| invalid(at.clone(), r))?;
-            spec::numeric_field(&mut base_value, field).map_err(|r| invalid(at, r))?;
-        }
-        let names: std::collections::HashSet<&str> = scenario.estimators.iter().map(|e| e.name.as_str()).collect();
-        for (i, e) in spec.expect.iter().enumerate() {
-            let at = format!("expect[{i}]");
-            match e {
-                AggregateExpectation::ShareWithin { estimator, min_share, tolerance_percent, .. } => {
-                    if !names.contains(estimator.as_str()) {
-                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
-                    }
-                    if !(0.0..=1.0).contains(min_share) || tolerance_percent.is_nan() || *tolerance_percent <= 0.0 {
-                        return Err(invalid(at, "needs 0 ≤ min_share ≤ 1 and tolerance_percent > 0".into()));
-                    }
-                }
-                AggregateExpectation::MedianErrorBelow { estimator, percent, .. } => {
-                    if !names.contains(estimator.as_str()) {
-                        return Err(invalid(at, format!("no estimator named {estimator:?}")));
-                    }
-                    if percent.is_nan() || *percent <= 0.0 {
-                        return Err(invalid(at, "needs percent > 0".into()));
-                    }
-                }
-                AggregateExpectation::MaxFailureShare { max_share } => {
-                    if !(0.0..=1.0).contains(max_share) {
-                        return Err(invalid(at, "needs 0 ≤ max_share ≤ 1".into()));
-                    }
-                }
-            }
-        }
-        let runs = runs_override.unwrap_or(spec.runs);
-        crate::scenario::limits::check_mc_runs("runs", runs).map_err(|(field, reason)| invalid(field, reason))?;
-        let points = (scenario.duration_s / CURVE_INTERVAL_S + 1e-9).floor() as usize;
-        crate::scenario::limits::check_study_size("runs", runs, scenario.estimators.len(), spec.vary.len(), points)
-            .map_err(|(field, reason)| invalid(field, reason))?;
+        let checked = scenario.monte_carlo.as_ref().ok_or_else(|| StudyError::NoMonteCarlo(path.to_owned()))?;
+        let CheckedStudy { spec, runs, materialised, base_value } = checked
+            .check(scenario, runs_override)
+            .map_err(|FieldError { field, reason }| StudyError::Invalid { path: path.to_owned(), field, reason })?;
         Ok(Self {
             master_seed: spec.master_seed.unwrap_or(scenario.seed),
             scenario: materialised,
@@ -245,7 +201,7 @@ impl Study {
             let mut rng = quadest_sim::rng::stream(seed, &format!("monte_carlo/vary/{field}"));
             let x = dist.sample(&mut rng);
             values.push(x);
-            if let Err(e) = spec::set_numeric_field(&mut value, field, x)
+            if let Err(e) = set_numeric_field(&mut value, field, x)
                 && problem.is_none()
             {
                 problem = Some(e);
@@ -268,10 +224,10 @@ impl Study {
         let n_est = self.scenario.estimators.len();
         let points = self.curve_points();
         let empty = || EstimatorRecord {
-            final_error_fraction: [f64::NAN; 7],
-            t5_s: [None; 7],
-            t1_s: [None; 7],
-            lambda_min: [f64::NAN; 4],
+            final_error_fraction: [f64::NAN; PARAMETER_COUNT],
+            t5_s: [None; PARAMETER_COUNT],
+            t1_s: [None; PARAMETER_COUNT],
+            lambda_min: [f64::NAN; BLOCK_COUNT],
             error_fraction_curves: std::array::from_fn(|_| vec![f64::NAN; points]),
         };
         match result {
@@ -298,7 +254,7 @@ impl Study {
                     .map(|e| {
                         let mut rec = empty();
                         if let Some(last) = e.history.last() {
-                            for p in 0..7 {
+                            for p in 0..PARAMETER_COUNT {
                                 rec.final_error_fraction[p] = error_fraction(p, last.estimate[p], last.truth[p]);
                                 rec.t5_s[p] = time_to_stay_within(e, p, 0.05);
                                 rec.t1_s[p] = time_to_stay_within(e, p, 0.01);
@@ -313,7 +269,7 @@ impl Study {
                             }
                             if cursor > 0 && t <= r.stats.duration_s + 1e-9 {
                                 let h = &e.history[cursor - 1];
-                                for p in 0..7 {
+                                for p in 0..PARAMETER_COUNT {
                                     rec.error_fraction_curves[p][k] = error_fraction(p, h.estimate[p], h.truth[p]);
                                 }
                             }

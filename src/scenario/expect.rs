@@ -1,10 +1,12 @@
 //! The `expect:` section: what must hold for a scenario to pass.
 
+use crate::field_error::FieldError;
 use std::collections::HashSet;
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+// How a scenario file names an index into `quadest_estimator::Parameters` (the doc line is the schema's text).
 /// A model parameter `a1` … `a7`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -32,10 +34,11 @@ impl ParamName {
     }
     /// `"a1"` … `"a7"`.
     pub fn label(self) -> &'static str {
-        quadest_sim::vehicle::PARAM_NAMES[self.index()]
+        quadest_estimator::PARAMETER_NAMES[self.index()]
     }
 }
 
+// How a scenario file names a block of `quadest_estimator::BlockId::ALL` (the doc line is the schema's text).
 /// Excitation block of P.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -55,9 +58,9 @@ impl BlockName {
     pub fn index(self) -> usize {
         self as usize
     }
-    /// `"a1"`, `"a2_a3"`, `"a4_a5"`, `"a6_a7"`.
+    /// `"a1"`, `"a2_a3"`, `"a4_a5"`, `"a6_a7"` ([`crate::labels::BLOCK_LABELS`]).
     pub fn label(self) -> &'static str {
-        ["a1", "a2_a3", "a4_a5", "a6_a7"][self.index()]
+        crate::labels::BLOCK_LABELS[self.index()]
     }
 }
 
@@ -116,42 +119,45 @@ pub enum Expectation {
 
 impl Expectation {
     /// Checks names and times; errors are `(field, reason)`.
-    pub fn validate(&self, estimators: &HashSet<&str>, duration_s: f64) -> Result<(), (String, String)> {
+    pub fn validate(&self, estimators: &HashSet<&str>, duration_s: f64) -> Result<(), FieldError> {
         let known = |name: &str| {
             if estimators.contains(name) {
                 Ok(())
             } else {
                 let mut list: Vec<_> = estimators.iter().copied().collect();
                 list.sort_unstable();
-                Err(("estimator".to_owned(), format!("no estimator named {name:?} (known: {list:?})")))
+                Err(FieldError::new("estimator", format!("no estimator named {name:?} (known: {list:?})")))
             }
         };
         match self {
             Expectation::Converges { estimator, tolerance_percent, by_s, until_s, absolute_floor, .. } => {
                 known(estimator)?;
                 if !(tolerance_percent.is_finite() && *tolerance_percent > 0.0) {
-                    return Err(("tolerance_percent".into(), format!("must be > 0, got {tolerance_percent}")));
+                    return Err(FieldError::new("tolerance_percent", format!("must be > 0, got {tolerance_percent}")));
                 }
                 if !(absolute_floor.is_finite() && *absolute_floor >= 0.0) {
-                    return Err(("absolute_floor".into(), format!("must be ≥ 0, got {absolute_floor}")));
+                    return Err(FieldError::new("absolute_floor", format!("must be ≥ 0, got {absolute_floor}")));
                 }
                 if !(by_s.is_finite() && *by_s >= 0.0 && *by_s <= duration_s) {
-                    return Err(("by_s".into(), format!("must be within the run (0–{duration_s} s), got {by_s}")));
+                    return Err(FieldError::new(
+                        "by_s",
+                        format!("must be within the run (0–{duration_s} s), got {by_s}"),
+                    ));
                 }
                 if let Some(u) = until_s
                     && !(u.is_finite() && *u >= *by_s && *u <= duration_s)
                 {
-                    return Err(("until_s".into(), format!("must be in [by_s, duration_s], got {u}")));
+                    return Err(FieldError::new("until_s", format!("must be in [by_s, duration_s], got {u}")));
                 }
                 Ok(())
             }
             Expectation::Biased { estimator, min_percent, absolute_floor, .. } => {
                 known(estimator)?;
                 if !(absolute_floor.is_finite() && *absolute_floor >= 0.0) {
-                    return Err(("absolute_floor".into(), format!("must be ≥ 0, got {absolute_floor}")));
+                    return Err(FieldError::new("absolute_floor", format!("must be ≥ 0, got {absolute_floor}")));
                 }
                 if !(min_percent.is_finite() && *min_percent >= 0.0) {
-                    return Err(("min_percent".into(), format!("must be ≥ 0, got {min_percent}")));
+                    return Err(FieldError::new("min_percent", format!("must be ≥ 0, got {min_percent}")));
                 }
                 Ok(())
             }
