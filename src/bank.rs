@@ -83,11 +83,9 @@ impl EstimatorBank {
                 return Err(BankError::DuplicateName { name: spec.name.clone() });
             }
             let invalid = |field: String, reason: String| BankError::Invalid { name: spec.name.clone(), field, reason };
-            let config = spec
-                .to_config(physics_rate_hz.unwrap_or(spec.rate_hz))
+            let (_, estimator) = spec
+                .build(physics_rate_hz.unwrap_or(spec.rate_hz))
                 .map_err(|(field, reason)| invalid(field, reason))?;
-            let estimator =
-                Estimator::new(&config).map_err(|e| invalid(format!("law ({})", spec.law.name()), e.to_string()))?;
             members.push(Member {
                 estimator,
                 run: EstimatorRun {

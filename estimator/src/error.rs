@@ -66,6 +66,20 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
+    /// The configuration field the error is about, by its path in [`EstimatorConfig`](crate::EstimatorConfig)
+    /// (`"law.rls.forgetting_per_s"`, `"terms.band.high_pass_hz"`, `"filter.discretisation"`, …).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            ConfigError::OutOfRange { field, .. } => Some(field),
+            ConfigError::Incompatible { field, .. } => Some(field),
+            ConfigError::BiasedDiscretisation { .. } | ConfigError::UnstableExplicitEuler { .. } => {
+                Some("filter.discretisation")
+            }
+            ConfigError::InvertedBounds { .. } => Some("bounds"),
+            ConfigError::InitialEstimateOutOfBounds { .. } => Some("initial_estimate"),
+        }
+    }
+
     pub(crate) fn out_of_range(field: impl Into<String>, requirement: &'static str, value: f64) -> Self {
         ConfigError::OutOfRange { field: field.into(), requirement, value }
     }

@@ -155,7 +155,7 @@ impl AeroConfig {
                 let v = air_velocity_body_m_s + rates_body_rad_s.cross(r);
                 let f = Vector3::new(0.0, 0.0, k_h * (v.x * v.x + v.y * v.y));
                 out.force_body_n += f;
-                out.torque_body_nm += r.cross(&f);
+                out.torque_body_n_m += r.cross(&f);
             }
         }
         if self.has_body_drag() {

@@ -205,14 +205,14 @@ mod aero_terms {
             let a = lift_only(k_h).wrench(KF, &positions(), &speeds, &v, &Vector3::zeros());
             let expected = 4.0 * k_h * (v.x * v.x + v.y * v.y);
             assert_relative_eq!(a.force_body_n, Vector3::new(0.0, 0.0, expected), max_relative = 1e-12);
-            assert!(a.torque_body_nm.norm() < 1e-15, "{a:?}");
+            assert!(a.torque_body_n_m.norm() < 1e-15, "{a:?}");
         }
         // Climbing alone gives no lift; a zero coefficient or the switch off give nothing.
         let climb = lift_only(k_h).wrench(KF, &positions(), &Vector4::repeat(900.0), &Vector3::z(), &Vector3::zeros());
-        assert_eq!(climb.force_body_n + climb.torque_body_nm, Vector3::zeros());
+        assert_eq!(climb.force_body_n + climb.torque_body_n_m, Vector3::zeros());
         let off = AeroConfig { translational_lift: false, ..lift_only(k_h) };
         let a = off.wrench(KF, &positions(), &Vector4::repeat(900.0), &v, &Vector3::x());
-        assert_eq!(a.force_body_n + a.torque_body_nm, Vector3::zeros());
+        assert_eq!(a.force_body_n + a.torque_body_n_m, Vector3::zeros());
         assert!(lift_only(-1e-3).validate().is_err() && lift_only(f64::NAN).validate().is_err());
         assert!(lift_only(k_h).validate().is_ok() && !lift_only(k_h).is_off() && off.is_off());
     }
@@ -237,8 +237,8 @@ mod aero_terms {
         let tau_y =
             2.0 * k_h * vx * r * sum(&|p| p.x * p.y) - k_h * sum(&|p| p.x * (vx * vx + r * r * p.norm_squared()));
         assert_relative_eq!(a.force_body_n, Vector3::new(0.0, 0.0, lift), max_relative = 1e-12);
-        assert_relative_eq!(a.torque_body_nm.x, tau_x, max_relative = 1e-12);
-        assert!((a.torque_body_nm.y - tau_y).abs() < 1e-15 && a.torque_body_nm.z.abs() < 1e-15, "{a:?}");
+        assert_relative_eq!(a.torque_body_n_m.x, tau_x, max_relative = 1e-12);
+        assert!((a.torque_body_n_m.y - tau_y).abs() < 1e-15 && a.torque_body_n_m.z.abs() < 1e-15, "{a:?}");
         assert!(tau_x < 0.0, "a positive yaw rate in forward flight lifts the right (−y) side: {tau_x}");
     }
 }

@@ -1,9 +1,10 @@
 //! The `estimators:` section: one entry per estimator, converted into a [`quadest_estimator::EstimatorConfig`].
 
 use quadest_estimator::{
-    BandConfig, Damping, EstimatorConfig, ExcitationConfig, ExcitationCriterion, FilterConfig, FilterDiscretisation,
-    FilterInitialisation, LawConfig, ModelTermsConfig, ParameterBounds, RegressorAlignment, RegressorConfig,
-    RegressorForm, RotorLayout, RotorModel, RotorModelConfig, TranslationalRows, TranslationalSource, Trim,
+    BandConfig, Damping, Estimator, EstimatorConfig, ExcitationConfig, ExcitationCriterion, FilterConfig,
+    FilterDiscretisation, FilterInitialisation, LawConfig, ModelTermsConfig, ParameterBounds, RegressorAlignment,
+    RegressorConfig, RegressorForm, RotorLayout, RotorModel, RotorModelConfig, TranslationalRows, TranslationalSource,
+    Trim,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -353,8 +354,9 @@ impl EstimatorSpec {
         true
     }
 
-    /// The estimator crate's configuration, validated; errors are `(field, reason)`.
-    pub fn to_config(&self, physics_rate_hz: f64) -> Result<EstimatorConfig, (String, String)> {
+    /// The estimator crate's configuration with the scenario-level checks (name, rate, inputs, alignment); the
+    /// estimator crate's own checks run in [`EstimatorSpec::build`]. Errors are `(field, reason)`.
+    fn checked_config(&self, physics_rate_hz: f64) -> Result<EstimatorConfig, (String, String)> {
         if self.name.trim().is_empty() || self.name.contains(['/', ' ']) {
             return Err(("name".into(), format!("must be non-empty without '/' or spaces, got {:?}", self.name)));
         }
@@ -402,7 +404,6 @@ impl EstimatorSpec {
             excitation,
             terms: self.terms.to_config(),
         };
-        quadest_estimator::ModelTerms::new(&config.terms).map_err(|e| ("terms".to_owned(), e.to_string()))?;
         if config.terms.drag && self.translational == TranslationalSpec::Accelerometer {
             return Err((
                 "terms.drag".into(),
@@ -439,10 +440,27 @@ impl EstimatorSpec {
                 ));
             }
         }
-        quadest_estimator::ExcitationMonitor::new(&config.excitation)
-            .map_err(|e| ("excitation".to_owned(), e.to_string()))?;
-        quadest_estimator::Estimator::new(&config)
-            .map_err(|e| (format!("law ({})", self.law.name()), e.to_string()))?;
         Ok(config)
+    }
+
+    /// The validated configuration and the estimator built from it — the one place an estimator of a scenario is
+    /// built (the estimator crate validates each setting once, in `Estimator::new`). Errors are `(field, reason)`:
+    /// `excitation` and `terms` settings are named by their section, the rest by the law.
+    pub fn build(&self, physics_rate_hz: f64) -> Result<(EstimatorConfig, Estimator), (String, String)> {
+        let config = self.checked_config(physics_rate_hz)?;
+        let estimator = Estimator::new(&config).map_err(|e| {
+            let section = match e.field() {
+                Some(f) if f.starts_with("excitation") => "excitation".to_owned(),
+                Some(f) if f.starts_with("terms") => "terms".to_owned(),
+                _ => format!("law ({})", self.law.name()),
+            };
+            (section, e.to_string())
+        })?;
+        Ok((config, estimator))
+    }
+
+    /// [`EstimatorSpec::build`] for validation: the configuration, checked by building it once.
+    pub fn to_config(&self, physics_rate_hz: f64) -> Result<EstimatorConfig, (String, String)> {
+        self.build(physics_rate_hz).map(|(config, _)| config)
     }
 }

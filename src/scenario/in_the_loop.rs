@@ -30,11 +30,13 @@ pub(super) fn validate(s: &Scenario) -> Result<(), FieldError> {
         let quadest_sim::aero::AeroError::Invalid { field, .. } = &e;
         (format!("aero.{field}"), e.to_string())
     })?;
-    if !s.wind.is_still() && !s.aero.rotor_drag && !s.aero.has_body_drag() {
+    let airspeed_acts =
+        s.aero.rotor_drag || s.aero.inflow_damping || s.aero.translational_lift || s.aero.has_body_drag();
+    if !s.wind.is_still() && !airspeed_acts {
         return Err(FieldError::new(
             "wind",
-            "moving air acts on the vehicle only through aerodynamic drag: switch on aero.rotor_drag or give \
-             aero.body_drag_coefficient_n_per_m2_s2",
+            "moving air acts on the vehicle only through its aerodynamic terms: switch on aero.rotor_drag, \
+             aero.inflow_damping or aero.translational_lift, or give aero.body_drag_coefficient_n_per_m2_s2",
         ));
     }
     Ok(())
