@@ -17,12 +17,14 @@
 //! | `world/vehicle` | pose per sample (translation + quaternion), body axes; static `body`, `arms`, `rotors` |
 //! | `world/trajectory`, `world/reference` | flown and reference paths (static line strips) |
 //! | `world/reference/setpoint` | reference position per sample |
-//! | `params/a{i}/truth`, `params/a{i}/{estimator}`, `params/a{i}/{estimator}/error` | true value, estimate, signed error [%] ([`crate::metric::signed_error_fraction`] × 100: relative to \|truth\|, or to max(\|truth\|, 0.05) for a3, a5, a7) |
+//! | `params/a{i}` | the true value, then every estimator's estimate (one instance each, NaN — a gap — where one has no estimate yet) |
+//! | `params/a{i}/error` | every estimator's signed error [%] ([`crate::metric::signed_error_fraction`] × 100: relative to \|truth\|, or to max(\|truth\|, 0.05) for a3, a5, a7; one instance each, NaN where one has no estimate) |
 //! | `convergence/a{i}` | log10 of \|error\| [%] (0 is 1 %) of every estimator (one instance each, NaN — a gap — where one has no estimate), clamped to −4…3, every 5th sample |
 //! | `convergence/largest` | per estimator (one instance each), the largest of a1…a7's log10 \|error\| [%] |
 //! | `summary` | the run's summary, markdown: flight, final \|error\| and time to 5 % per law and parameter, verdicts (static; from the trace alone when written by [`write_rrd`]) |
 //! | `excitation/{estimator}/lambda_min` | λmin of the blocks `a1`, `a2_a3`, `a4_a5`, `a6_a7` of P (4 instances) |
-//! | `estimators/{estimator}/active` | 1 while the estimator is fed (airborne), else 0 |
+//! | `excitation/{estimator}/relative_standard_error` | log10 of the excitation monitor's relative standard error [%] of the same blocks (the largest of each block's parameters; 4 instances), clamped to −4…3 (3 while the monitor has too little data); absent where the trace has no such column |
+//! | `estimators/active` | per estimator (one instance each), 1 while it is fed (airborne), else 0 |
 //! | `sensors/gyro` | gyro reading x, y, z, then true body rate x, y, z [rad/s] (6 instances) |
 //! | `sensors/accel` | accelerometer reading x, y, z, then true specific force x, y, z [m/s²] (6 instances) |
 //! | `truth/velocity` | true velocity x, y, z, world frame [m/s] (3 instances) |
@@ -645,6 +647,10 @@ fn check(trace: &Trace) -> Result<(), RecordingError> {
         let name = &estimator.name;
         length(&format!("estimators[{name}].estimates"), estimator.estimates.len())?;
         length(&format!("estimators[{name}].lambda_min_blocks"), estimator.lambda_min_blocks.len())?;
+        if !estimator.relative_standard_error.is_empty() {
+            let column = format!("estimators[{name}].relative_standard_error");
+            length(&column, estimator.relative_standard_error.len())?;
+        }
         length(&format!("estimators[{name}].active"), estimator.active.len())?;
     }
     Ok(())
@@ -659,7 +665,7 @@ fn check_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<(), Recor
             return invalid("empty");
         }
         if name == paths::TRUTH {
-            return invalid("`truth` is the path of the true parameters");
+            return invalid("`truth` names the true parameters' line");
         }
         if !seen.insert(name) {
             return invalid("two estimators have this name");

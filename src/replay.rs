@@ -371,6 +371,7 @@ pub fn replay(
         .collect();
     let mut latest_estimates = vec![[f64::NAN; 7]; specs.len()];
     let mut latest_lambda = vec![[f64::NAN; 4]; specs.len()];
+    let mut latest_rse = vec![[f64::NAN; 7]; specs.len()];
 
     for record in &log.records {
         let mut sample = record.sample(default_gravity_m_s2);
@@ -394,6 +395,7 @@ pub fn replay(
                         run.first_excited_s = d.excitation.first_excited_s;
                         latest_estimates[k] = estimate;
                         latest_lambda[k] = d.excitation.lambda_min;
+                        latest_rse[k] = d.excitation.relative_standard_error;
                     } else {
                         run.diverged = true;
                     }
@@ -411,6 +413,7 @@ pub fn replay(
         for (k, et) in trace.estimators.iter_mut().enumerate() {
             et.estimates.push(latest_estimates[k]);
             et.lambda_min_blocks.push(latest_lambda[k]);
+            et.relative_standard_error.push(latest_rse[k]);
             et.active.push(!runs[k].diverged);
         }
     }

@@ -272,6 +272,7 @@ struct Flight<'s> {
     steps_done: u64,
     latest_estimates: Vec<[f64; 7]>,
     latest_lambda: Vec<[f64; 4]>,
+    latest_rse: Vec<[f64; 7]>,
     trace: Trace,
     log: Vec<LogRow>,
     // Per-step hand-over from `before_step` to `after_step`.
@@ -457,6 +458,7 @@ impl<'s> Flight<'s> {
             steps_done: 0,
             latest_estimates: vec![[f64::NAN; 7]; n],
             latest_lambda: vec![[f64::NAN; 4]; n],
+            latest_rse: vec![[f64::NAN; 7]; n],
             trace,
             log: Vec::new(),
             truth_before: truth0,
@@ -604,6 +606,7 @@ impl<'s> Flight<'s> {
                         slot.run.first_excited_s = d.excitation.first_excited_s;
                         self.latest_estimates[k] = estimate;
                         self.latest_lambda[k] = d.excitation.lambda_min;
+                        self.latest_rse[k] = d.excitation.relative_standard_error;
                         self.latest_excited[k] = d.excitation.excited;
                     } else {
                         slot.run.diverged = true;
@@ -652,6 +655,7 @@ impl<'s> Flight<'s> {
             for (k, et) in trace.estimators.iter_mut().enumerate() {
                 et.estimates.push(self.latest_estimates[k]);
                 et.lambda_min_blocks.push(self.latest_lambda[k]);
+                et.relative_standard_error.push(self.latest_rse[k]);
                 et.active.push(airborne && !self.estimators[k].run.diverged);
             }
         }

@@ -16,6 +16,9 @@ pub struct EstimatorTrace {
     pub estimates: Vec<[f64; 7]>,
     /// λmin of each block of P — {a1}, {a2,a3}, {a4,a5}, {a6,a7} — at each sample.
     pub lambda_min_blocks: Vec<[f64; 4]>,
+    /// Relative standard error of each parameter a1…a7 from the excitation monitor at each sample (NaN before the
+    /// estimator first runs, infinite while the monitor has too little data; may be empty: not traced).
+    pub relative_standard_error: Vec<[f64; 7]>,
     /// True at samples where the estimator was being fed (vehicle airborne).
     pub active: Vec<bool>,
 }

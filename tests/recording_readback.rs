@@ -25,6 +25,8 @@ const SAMPLES: usize = 500;
 const RATE_HZ: f64 = 100.0;
 /// The `rls` estimator starts this many samples late (NaN estimates before).
 const RLS_LATE: usize = 10;
+/// The traced relative standard error of a1…a7 (after the first 100 samples).
+const RSE: [f64; 7] = [0.1, 0.1, 0.2, 0.1, 0.1, 0.1, 0.1];
 const YAML: &str = "name: readback\nseed: 42\nvehicle:\n  mass_kg: 0.25\n";
 
 fn meta() -> RecordingMeta {
@@ -48,6 +50,18 @@ fn estimator(name: &str, late: usize) -> EstimatorTrace {
             .map(|i| if i < late { [f64::NAN; 7] } else { std::array::from_fn(|k| (k + 1) as f64 * 0.9) })
             .collect(),
         lambda_min_blocks: (0..SAMPLES).map(|i| [i as f64 * 1e-3; 4]).collect(),
+        // 10 % on every parameter but a3 (20 %), infinite (too little data) over the first 100 samples.
+        relative_standard_error: (0..SAMPLES)
+            .map(|i| {
+                if i < late {
+                    [f64::NAN; 7]
+                } else if i < 100 {
+                    [f64::INFINITY; 7]
+                } else {
+                    RSE
+                }
+            })
+            .collect(),
         active: (0..SAMPLES).map(|i| i >= late).collect(),
     }
 }
@@ -173,21 +187,37 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
     assert_eq!(back.recording_ids, BTreeSet::from(["readback-seed-42".to_owned()]));
     assert_eq!(back.application_ids, BTreeSet::from(["quadest_readback".to_owned()]));
 
-    // Series: every parameter's truth and both estimates; NaN samples are left out of their own series.
+    // Series: every parameter's truth and both estimates in one entity, both errors in another; a law without an
+    // estimate has a gap (NaN) there, the other lines keep their samples.
     let scalars = rerun::Scalars::descriptor_scalars().component;
     let rows = temporal_rows(&back.recording, scalars);
     for i in 1..=7 {
-        assert_eq!(rows.get(&format!("/params/a{i}/truth")), Some(&SAMPLES), "a{i} truth");
-        assert_eq!(rows.get(&format!("/params/a{i}/adaptive")), Some(&SAMPLES), "a{i} adaptive");
-        assert_eq!(rows.get(&format!("/params/a{i}/rls")), Some(&(SAMPLES - RLS_LATE)), "a{i} rls");
-        assert_eq!(rows.get(&format!("/params/a{i}/rls/error")), Some(&(SAMPLES - RLS_LATE)), "a{i} rls error");
+        assert_eq!(rows.get(&format!("/params/a{i}")), Some(&SAMPLES), "a{i}");
+        assert_eq!(instances(&back.recording, &format!("/params/a{i}"), scalars), [3], "truth, adaptive, rls");
+        assert_eq!(rows.get(&format!("/params/a{i}/error")), Some(&SAMPLES), "a{i} error");
+        assert_eq!(instances(&back.recording, &format!("/params/a{i}/error"), scalars), [2], "adaptive, rls");
+    }
+    assert_eq!(strings(&back.recording, "/params/a2", "SeriesLines:names"), ["truth", "adaptive", "rls"]);
+    let a1 = scalar_values(&back.recording, "/params/a1");
+    assert_eq!(a1.len(), 3 * SAMPLES);
+    for (row, line) in a1.chunks(3).enumerate() {
+        assert_eq!((line[0], line[1]), (4.0, 0.9), "truth and adaptive at row {row}");
+        assert_eq!(line[2].is_nan(), row < RLS_LATE, "rls at row {row}: {}", line[2]);
     }
     for estimator in ["adaptive", "rls"] {
         let entity = format!("/excitation/{estimator}/lambda_min");
         assert_eq!(rows.get(&entity), Some(&SAMPLES), "{entity}");
         assert_eq!(instances(&back.recording, &entity, scalars), [4], "{entity}: one line per block");
-        assert_eq!(rows.get(&format!("/estimators/{estimator}/active")), Some(&SAMPLES));
     }
+    assert_eq!(rows.get("/estimators/active"), Some(&SAMPLES));
+    assert_eq!(strings(&back.recording, "/estimators/active", "SeriesLines:names"), ["adaptive", "rls"]);
+    // The relative standard error per block (the largest of its parameters'), log10 %; infinite on the ceiling (3).
+    let rse = scalar_values(&back.recording, "/excitation/rls/relative_standard_error");
+    assert_eq!(rse.len(), 4 * (SAMPLES - RLS_LATE), "one line per block, from the first update");
+    assert_eq!(rse[..4], [3.0; 4]);
+    let settled = &rse[4 * (100 - RLS_LATE)..][..4];
+    let expected = [10.0_f64.log10(), 20.0_f64.log10(), 10.0_f64.log10(), 10.0_f64.log10()];
+    assert!(settled.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-12), "{settled:?}");
     // Measured and true axes share an entity; a row is kept only where all its lines are finite (gyro[0] is NaN).
     assert_eq!(rows.get("/sensors/gyro"), Some(&(SAMPLES - 1)), "gyro");
     assert_eq!(rows.get("/sensors/accel"), Some(&SAMPLES), "accel");
@@ -260,10 +290,7 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
             .find(|(_, (class, name))| class == "TimeSeries" && *name == format!("{param} (grey: truth)"))
             .unwrap_or_else(|| panic!("no time-series view {param}: {views:?}"));
         let queries = strings(&back.blueprint, &format!("{entity}/ViewContents"), "ViewContents:query");
-        for series in ["truth", "adaptive", "rls"] {
-            let query = format!("+ /params/{param}/{series}");
-            assert!(queries.contains(&query), "view {param} lacks {query}: {queries:?}");
-        }
+        assert_eq!(queries, [format!("+ /params/{param}")], "view {param}");
     }
     assert!(back.blueprint.iter().any(|c| c.entity_path().to_string() == "/viewport"), "viewport");
     assert_blueprint_entities_exist(&back);
@@ -299,10 +326,12 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
 /// Every entity a blueprint view names exists in the recording (an exact `+ /path` query: that entity; a
 /// `+ /path/**` query: something below it), and the views set their y range or legend as view properties.
 fn assert_blueprint_entities_exist(back: &Readback) {
-    assert_blueprint_entities_exist_at_least(back, 40);
+    // With two estimators: 3D, summary, 8 overview, 7 parameter and 7 error plots, λmin and relative standard
+    // error per estimator and one activity plot, 2 sensor and 6 input plots.
+    assert_blueprint_entities_exist_at_least(back, 37);
     let property = |name: &str| back.blueprint.iter().filter(|c| c.entity_path().to_string().ends_with(name)).count();
     assert!(property("/ScalarAxis") >= 15, "y ranges of the parameter and error plots and the largest errors");
-    assert!(property("/PlotLegend") >= 22, "legends of the overview, parameter and error plots");
+    assert!(property("/PlotLegend") >= 35, "the legend of every time series: placed or hidden");
 }
 
 /// Every entity a blueprint view names exists in the recording, and there are at least `min_queries` queries.
@@ -415,6 +444,7 @@ fn prefix(trace: &Trace, n: usize) -> Trace {
     for e in &mut t.estimators {
         e.estimates.truncate(n);
         e.lambda_min_blocks.truncate(n);
+        e.relative_standard_error.truncate(n);
         e.active.truncate(n);
     }
     t
@@ -449,7 +479,7 @@ fn recording_streamed_while_flying_holds_the_same_samples_as_one_written_at_once
     assert_eq!(temporal_rows(&streamed.recording, scalars), temporal_rows(&at_once.recording, scalars));
     // It was streamed: the samples up to the early block and the rest arrived as two chunks per series.
     let truth_chunks = |r: &Readback| {
-        r.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1/truth").count()
+        r.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1").count()
     };
     assert_eq!((truth_chunks(&streamed), truth_chunks(&at_once)), (2, 1));
     assert_eq!(strings(&streamed.recording, "/__properties/run", "outcome"), ["completed"]);
@@ -500,9 +530,8 @@ fn a_scenario_recorded_while_flying_reads_back_whole() {
 
     let back = read(&path);
     let rows = temporal_rows(&back.recording, rerun::Scalars::descriptor_scalars().component);
-    assert_eq!(rows.get("/params/a1/truth"), Some(&expected));
-    let streamed =
-        back.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1/truth");
+    assert_eq!(rows.get("/params/a1"), Some(&expected));
+    let streamed = back.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1");
     assert_eq!(streamed.count(), 2, "80 % sent while flying, the rest at the end");
     // The drawing comes from the scenario's rotor layout, known before the flight.
     assert!(back.recording.iter().any(|c| c.is_static() && c.entity_path().to_string() == "/world/vehicle/arms"));

@@ -5,15 +5,16 @@
 //! follows the end of the data, so the 3D view shows where the flight ended), *Parameters* (one plot per parameter
 //! with the truth and every estimate, y range clamped to a band around the truth when it is known), *Errors*
 //! (signed error per parameter in %, [`crate::metric::signed_error_fraction`] × 100, y range ±[`ERROR_RANGE_PERCENT`]),
-//! *Excitation* (λmin of each block of P, per estimator, and when each estimator was fed), *Sensors* (gyro against
-//! true rates, accelerometer against true specific force) and *Inputs* (commanded against applied U1…U4, motor
-//! speeds, true velocity).
+//! *Excitation* (per estimator, λmin of each block of P and the relative standard error of each block on a log
+//! scale; when each estimator was fed), *Sensors* (gyro against true rates, accelerometer against true specific
+//! force) and *Inputs* (commanded against applied U1…U4, motor speeds, true velocity).
 //!
 //! Every law keeps its colour in every plot, so the per-parameter plots carry no legend (it would cover a third
-//! of their curves); the legend of the overview's first plot names the colours. rerun 0.36's Rust
-//! [`TimeSeriesView`] has no setter for the y axis or the legend: [`Layout`] keeps those view properties
-//! (`ScalarAxis`, `PlotLegend`, logged at `view/{id}/{archetype}` as the Python SDK does) and [`Layout::send`]
-//! adds them to the blueprint store the SDK builds.
+//! of their curves); the legend of the overview's first plot names the colours. The other plots of several lines
+//! hide theirs too (noisy sensors and inputs fill the plot) and name the lines and colours in their titles.
+//! rerun 0.36's Rust [`TimeSeriesView`] has no setter for the y axis or the legend: [`Layout`] keeps those view
+//! properties (`ScalarAxis`, `PlotLegend`, logged at `view/{id}/{archetype}` as the Python SDK does) and
+//! [`Layout::send`] adds them to the blueprint store the SDK builds.
 
 use rerun::blueprint::Blueprint;
 use rerun::blueprint::components::{PanelState, PlayState};
@@ -181,36 +182,51 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     let convergence = Grid::new(convergence).with_grid_columns(2);
     let overview = Horizontal::new([left.into(), convergence.into()]).with_column_shares([1.2, 2.0]);
 
-    let params = Grid::new((0..NUM_PARAMS).map(|i| param_view(&mut props, i, estimators, truth))).with_grid_columns(2);
-    let errors = Grid::new((0..NUM_PARAMS).map(|i| error_view(&mut props, i, estimators))).with_grid_columns(2);
+    let params = Grid::new((0..NUM_PARAMS).map(|i| param_view(&mut props, i, truth))).with_grid_columns(2);
+    let errors = Grid::new((0..NUM_PARAMS).map(|i| error_view(&mut props, i))).with_grid_columns(2);
 
-    let mut excitation: Vec<ContainerLike> = estimators
-        .iter()
-        .map(|&name| {
-            TimeSeriesView::new(format!("λmin of P: {name}"))
-                .with_origin(paths::excitation(name))
-                .with_contents([paths::include_subtree(&paths::excitation(name))])
-                .into()
-        })
-        .collect();
-    excitation.push(
-        TimeSeriesView::new("Estimator fed (1) or not (0)")
-            .with_contents(estimators.iter().map(|&name| paths::include(&paths::estimator_active(name))))
-            .into(),
-    );
+    // Plots of several lines name them in the title and hide the legend, which would cover curves filling the
+    // plot (noisy sensors, inputs, λmin blocks that level off).
+    let blocks = block_colours();
+    let mut excitation: Vec<ContainerLike> = Vec::new();
+    for &name in estimators {
+        let lambda = TimeSeriesView::new(format!("λmin of P, {name}: {blocks}"))
+            .with_contents([paths::include(&paths::lambda_min(name))]);
+        excitation.push(props.time_series(lambda, None, None));
+        let rse = TimeSeriesView::new(format!("Rel. std. error [log10 %], {name}: {blocks}"))
+            .with_contents([paths::include(&paths::relative_standard_error(name))]);
+        excitation.push(props.time_series(rse, None, None));
+    }
+    let active = TimeSeriesView::new(format!("Estimator fed (1) or not (0): {}", law_colours(estimators)))
+        .with_contents([paths::include(&paths::estimators_active())]);
+    excitation.push(props.time_series(active, None, None));
     let excitation = Grid::new(excitation).with_grid_columns(2);
 
     let sensors = Grid::new([
-        series_view("Gyro against true body rate [rad/s]".to_owned(), &paths::gyro()),
-        series_view("Accelerometer against true specific force [m/s²]".to_owned(), &paths::accel()),
+        hidden_legend(
+            &mut props,
+            "Gyro x, y, z (red, green, blue) against true body rate (darker) [rad/s]".to_owned(),
+            &paths::gyro(),
+        ),
+        hidden_legend(
+            &mut props,
+            "Accelerometer x, y, z (red, green, blue) against true specific force (darker) [m/s²]".to_owned(),
+            &paths::accel(),
+        ),
     ])
     .with_grid_columns(1);
 
     let units = ["[N]", "[N]", "[N]", "[N·m]"];
-    let mut inputs: Vec<ContainerLike> =
-        (0..4).map(|k| series_view(format!("U{} {}", k + 1, units[k]), &paths::input(k))).collect();
-    inputs.push(series_view("Motor speeds [rad/s]".to_owned(), &paths::motor_speeds()));
-    inputs.push(series_view("True velocity [m/s]".to_owned(), &paths::velocity_truth()));
+    let mut inputs: Vec<ContainerLike> = (0..4)
+        .map(|k| {
+            let title = format!("U{} {}: commanded (blue) against applied (orange)", k + 1, units[k]);
+            hidden_legend(&mut props, title, &paths::input(k))
+        })
+        .collect();
+    let motors = "Motors 1…4 [rad/s]: orange, blue, green, purple (ESC telemetry darker)".to_owned();
+    inputs.push(hidden_legend(&mut props, motors, &paths::motor_speeds()));
+    let velocity = "True velocity x, y, z (red, green, blue) [m/s]".to_owned();
+    inputs.push(hidden_legend(&mut props, velocity, &paths::velocity_truth()));
     let inputs = Grid::new(inputs).with_grid_columns(3);
 
     let tabs = Tabs::new([
@@ -227,9 +243,8 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
 
 /// Parameter `a{index + 1}`: truth and every estimate, within ±[`TRUTH_BAND_SHARE`] of the error scale around
 /// the truth's range when it is known.
-fn param_view(props: &mut Properties, index: usize, estimators: &[&str], truth: Option<&TruthRange>) -> ContainerLike {
-    let contents = std::iter::once(paths::include(&paths::param_truth(index)))
-        .chain(estimators.iter().map(|&name| paths::include(&paths::param_estimate(index, name))));
+fn param_view(props: &mut Properties, index: usize, truth: Option<&TruthRange>) -> ContainerLike {
+    let contents = [paths::include(&paths::param(index))];
     let range = truth.and_then(|t| t.get(index)).map(|&(lo, hi)| {
         let band = TRUTH_BAND_SHARE * crate::metric::error_scale(index, 0.5 * (lo.abs() + hi.abs()));
         [lo - band, hi + band]
@@ -238,11 +253,14 @@ fn param_view(props: &mut Properties, index: usize, estimators: &[&str], truth: 
     props.time_series(TimeSeriesView::new(name).with_origin(paths::param(index)).with_contents(contents), range, None)
 }
 
-/// Parameter `a{index + 1}`: error of every estimate [%] (signed, [`crate::metric::signed_error_fraction`] × 100).
-fn error_view(props: &mut Properties, index: usize, estimators: &[&str]) -> ContainerLike {
+/// Parameter `a{index + 1}`: error of every estimate [%] (signed, [`crate::metric::signed_error_fraction`] × 100),
+/// within ±[`ERROR_RANGE_PERCENT`].
+fn error_view(props: &mut Properties, index: usize) -> ContainerLike {
     let title = format!("{} error [%]", paths::param_name(index));
-    let range = [-ERROR_RANGE_PERCENT, ERROR_RANGE_PERCENT];
-    per_law_view(props, title, index, estimators.iter().map(|&name| paths::param_error(index, name)), range)
+    let view = TimeSeriesView::new(title)
+        .with_origin(paths::param(index))
+        .with_contents([paths::include(&paths::param_error(index))]);
+    props.time_series(view, Some([-ERROR_RANGE_PERCENT, ERROR_RANGE_PERCENT]), None)
 }
 
 /// Parameter `a{index + 1}`: log10 of |error| [%] of every estimate (one entity, a line per law; the values are
@@ -253,20 +271,19 @@ fn log_error_view(props: &mut Properties, index: usize) -> ContainerLike {
     props.time_series(view, None, None)
 }
 
-/// A plot of parameter `a{index + 1}` with one line per law (these entities), no legend, y range `range`.
-fn per_law_view(
-    props: &mut Properties,
-    title: String,
-    index: usize,
-    entities: impl Iterator<Item = EntityPath>,
-    range: [f64; 2],
-) -> ContainerLike {
-    let contents: Vec<String> = entities.map(|entity| paths::include(&entity)).collect();
-    let view = TimeSeriesView::new(title).with_origin(paths::param(index)).with_contents(contents);
-    props.time_series(view, Some(range), None)
+/// One plot of one entity (all its lines, named in `title`), legend hidden.
+fn hidden_legend(props: &mut Properties, title: String, entity: &rerun::EntityPath) -> ContainerLike {
+    props.time_series(TimeSeriesView::new(title).with_contents([paths::include(entity)]), None, None)
 }
 
-/// One plot of one entity (all its lines).
-fn series_view(name: String, entity: &rerun::EntityPath) -> ContainerLike {
-    TimeSeriesView::new(name).with_contents([paths::include(entity)]).into()
+/// The blocks of P and their colours, as the excitation plots draw them: `a1 orange, a2_a3 blue, …`.
+fn block_colours() -> String {
+    let pairs = paths::LAMBDA_BLOCKS.iter().zip(super::PALETTE_NAMES);
+    pairs.map(|(block, colour)| format!("{block} {colour}")).collect::<Vec<_>>().join(", ")
+}
+
+/// Every law and its colour, as every per-law plot draws them: `adaptive orange, rls blue, …`.
+fn law_colours(estimators: &[&str]) -> String {
+    let colours = super::PALETTE_NAMES.iter().cycle();
+    estimators.iter().zip(colours).map(|(name, colour)| format!("{name} {colour}")).collect::<Vec<_>>().join(", ")
 }

@@ -19,7 +19,7 @@ pub(super) const LOG_ERROR_FLOOR: f64 = -4.0;
 /// Greatest value of a `convergence` series: 3, i.e. 1000 % (a diverged estimate would be +∞).
 pub(super) const LOG_ERROR_CEILING: f64 = 3.0;
 
-/// Entity path component reserved for the true parameter series.
+/// Name reserved for the true parameter's line in [`param`] (an estimator may not take it).
 pub(super) const TRUTH: &str = "truth";
 
 /// An entity path from unescaped parts.
@@ -62,24 +62,16 @@ pub(super) fn reference_setpoint() -> EntityPath {
     path(["world", "reference", "setpoint"])
 }
 
-/// `params/a{i}`: parent of everything about one parameter.
+/// `params/a{i}`: the true value, then every estimator's estimate, one instance each in trace order (NaN, a gap,
+/// where an estimator has no estimate).
 pub(super) fn param(index: usize) -> EntityPath {
     path(["params".to_owned(), param_name(index)])
 }
 
-/// `params/a{i}/truth`.
-pub(super) fn param_truth(index: usize) -> EntityPath {
-    path(["params", &param_name(index), TRUTH])
-}
-
-/// `params/a{i}/{estimator}`.
-pub(super) fn param_estimate(index: usize, estimator: &str) -> EntityPath {
-    path(["params", &param_name(index), estimator])
-}
-
-/// `params/a{i}/{estimator}/error`: signed error [%], [`crate::metric::signed_error_fraction`] × 100.
-pub(super) fn param_error(index: usize, estimator: &str) -> EntityPath {
-    path(["params", &param_name(index), estimator, "error"])
+/// `params/a{i}/error`: every estimator's signed error [%], [`crate::metric::signed_error_fraction`] × 100, one
+/// instance each in trace order (NaN where an estimator has no estimate).
+pub(super) fn param_error(index: usize) -> EntityPath {
+    path(["params", &param_name(index), "error"])
 }
 
 /// `convergence/a{i}`: log10 of |error| in % (0 is 1 %) of every estimator, one instance each in trace order
@@ -98,19 +90,20 @@ pub(super) fn summary() -> EntityPath {
     path(["summary"])
 }
 
-/// `excitation/{estimator}`: parent of the λmin series of one estimator.
-pub(super) fn excitation(estimator: &str) -> EntityPath {
-    path(["excitation", estimator])
-}
-
 /// `excitation/{estimator}/lambda_min`: λmin of each block of P, one instance per block of [`LAMBDA_BLOCKS`].
 pub(super) fn lambda_min(estimator: &str) -> EntityPath {
     path(["excitation", estimator, "lambda_min"])
 }
 
-/// `estimators/{estimator}/active`: 1 while the estimator is fed, 0 otherwise.
-pub(super) fn estimator_active(estimator: &str) -> EntityPath {
-    path(["estimators", estimator, "active"])
+/// `excitation/{estimator}/relative_standard_error`: log10 of the relative standard error [%] of each block of
+/// [`LAMBDA_BLOCKS`] (the largest of its parameters'), one instance per block.
+pub(super) fn relative_standard_error(estimator: &str) -> EntityPath {
+    path(["excitation", estimator, "relative_standard_error"])
+}
+
+/// `estimators/active`: per estimator (one instance each, trace order), 1 while it is fed, 0 otherwise.
+pub(super) fn estimators_active() -> EntityPath {
+    path(["estimators", "active"])
 }
 
 /// `sensors/gyro`: the gyro reading x, y, z and the true body rate x, y, z (six instances).
@@ -154,8 +147,8 @@ mod tests {
 
     #[test]
     fn paths_render_as_documented() {
-        assert_eq!(param_truth(0).to_string(), "/params/a1/truth");
-        assert_eq!(param_error(6, "rls").to_string(), "/params/a7/rls/error");
+        assert_eq!(param(0).to_string(), "/params/a1");
+        assert_eq!(param_error(6).to_string(), "/params/a7/error");
         assert_eq!(lambda_min("adaptive").to_string(), "/excitation/adaptive/lambda_min");
         assert_eq!(input(3).to_string(), "/inputs/U4");
         assert_eq!(motor_speeds().to_string(), "/motors/speed");
@@ -164,7 +157,7 @@ mod tests {
 
     #[test]
     fn estimator_name_stays_one_component() {
-        let p = param_estimate(0, "rls fast/slow");
+        let p = lambda_min("rls fast/slow");
         assert_eq!(p.len(), 3);
         assert_eq!(EntityPath::parse_forgiving(&p.to_string()), p);
     }

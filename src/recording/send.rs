@@ -40,6 +40,14 @@ const AXIS_COLORS: [Rgba32; 3] =
 /// Colours of the true x, y, z beside measured ones: darker shades of [`AXIS_COLORS`].
 const TRUE_AXIS_COLORS: [Rgba32; 3] =
     [Rgba32::from_rgb(120, 20, 20), Rgba32::from_rgb(20, 90, 35), Rgba32::from_rgb(15, 60, 120)];
+/// Colours of the ESC telemetry of rotors 1…4 beside their true speeds: darker shades of the first four
+/// [`PALETTE`] colours.
+const TELEMETRY_COLORS: [Rgba32; 4] = [
+    Rgba32::from_rgb(130, 65, 10),
+    Rgba32::from_rgb(20, 70, 130),
+    Rgba32::from_rgb(30, 100, 40),
+    Rgba32::from_rgb(105, 40, 110),
+];
 
 /// The overview's log-scale error series keep every 5th sample of the trace (20 Hz at the default 100 Hz
 /// recording rate): a convergence plot over seconds needs no more, and the encoder and the file carry a fifth.
@@ -81,6 +89,10 @@ enum Source {
     WorstLogError(usize),
     /// λmin of (estimator, block).
     LambdaMin(usize, usize),
+    /// log10 of the relative standard error [%] of (estimator, block): the largest of the block's parameters (the
+    /// block is excited when it is within the threshold), within [`paths::LOG_ERROR_FLOOR`]…
+    /// [`paths::LOG_ERROR_CEILING`] (infinite, before the monitor has enough data, sits on the ceiling).
+    LogRelativeStandardError(usize, usize),
     /// 1 while (estimator) is fed, else 0.
     Active(usize),
 }
@@ -104,21 +116,20 @@ struct Series {
 }
 
 impl Series {
-    /// An entity drawn as one line.
-    fn single(entity: EntityPath, label: impl Into<String>, color: Rgba32, source: Source) -> Self {
-        Self::new(entity, [(label.into(), color, source)])
-    }
-
     /// An entity drawn as several lines (instances, in this order).
     fn new(entity: EntityPath, lines: impl IntoIterator<Item = (String, Rgba32, Source)>) -> Self {
         let lines = lines.into_iter().map(|(label, color, source)| Line { label, color, source }).collect();
         Self { entity, lines, gaps: false, stride: 1 }
     }
 
-    /// An entity drawn as several independent lines (a line without a value at a sample has a gap there),
-    /// sampled every [`OVERVIEW_STRIDE`] samples of the trace.
+    /// An entity drawn as several independent lines (a line without a value at a sample has a gap there).
+    fn independent(entity: EntityPath, lines: impl IntoIterator<Item = (String, Rgba32, Source)>) -> Self {
+        Self { gaps: true, ..Self::new(entity, lines) }
+    }
+
+    /// [`Self::independent`], sampled every [`OVERVIEW_STRIDE`] samples of the trace.
     fn overview(entity: EntityPath, lines: impl IntoIterator<Item = (String, Rgba32, Source)>) -> Self {
-        Self { gaps: true, stride: OVERVIEW_STRIDE, ..Self::new(entity, lines) }
+        Self { stride: OVERVIEW_STRIDE, ..Self::independent(entity, lines) }
     }
 
     /// The legend names and colours, logged once.
@@ -188,16 +199,31 @@ impl Source {
                 })
                 .collect(),
             Source::LambdaMin(e, b) => column(&est(e).lambda_min_blocks[r], b),
+            Source::LogRelativeStandardError(e, b) => {
+                // An empty column (a trace from a source that does not trace it) has no values.
+                let Some(rse) = est(e).relative_standard_error.get(r) else { return vec![f64::NAN; rows.len()] };
+                let parameters = BLOCK_PARAMETERS[b];
+                rse.iter()
+                    .map(|x| {
+                        let largest = parameters.iter().map(|&p| x[p]).fold(f64::NEG_INFINITY, nan_max);
+                        log_percent(100.0 * largest)
+                    })
+                    .collect()
+            }
             Source::Active(e) => est(e).active[r].iter().map(|&fed| if fed { 1.0 } else { 0.0 }).collect(),
         }
     }
 }
 
+/// Zero-based parameters of each block of [`LAMBDA_BLOCKS`].
+const BLOCK_PARAMETERS: [&[usize]; 4] = [&[0], &[1, 2], &[3, 4], &[5, 6]];
+
 /// Every scalar entity of a recording with these estimators, in sending order.
 ///
 /// Signals compared in one plot share one entity (one instance each), which keeps the number of chunks — what
 /// rerun's encoder and the file footer cost per — low: the three measured and three true axes of each sensor,
-/// commanded against applied per input, all rotor speeds, the velocity axes, the λmin blocks of one estimator.
+/// commanded against applied per input, all rotor speeds, the velocity axes, the truth and every estimate of one
+/// parameter, every law's error of one parameter, the λmin blocks of one estimator, every estimator's activity.
 fn catalog(estimators: &[&str]) -> Vec<Series> {
     let mut all = Vec::new();
     let measured_and_true =
@@ -229,16 +255,14 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
             ],
         ));
     }
-    all.push(Series::new(
+    // Independent lines: the telemetry is NaN throughout without `sensors.rpm`, the true speeds are drawn anyway.
+    all.push(Series::independent(
         paths::motor_speeds(),
-        (0..4).map(|k| (format!("motor {}", k + 1), PALETTE[k], Source::Motor(k))).chain((0..4).map(|k| {
-            (format!("motor {} ESC telemetry", k + 1), PALETTE[(k + 4) % PALETTE.len()], Source::MotorTelemetry(k))
-        })),
+        (0..4).map(|k| (format!("motor {}", k + 1), PALETTE[k], Source::Motor(k))).chain(
+            (0..4).map(|k| (format!("motor {} ESC telemetry", k + 1), TELEMETRY_COLORS[k], Source::MotorTelemetry(k))),
+        ),
     ));
-    for i in 0..NUM_PARAMS {
-        all.push(Series::single(paths::param_truth(i), "truth", TRUTH_COLOR, Source::Truth(i)));
-    }
-    // The overview: one entity per parameter with a line per law, so its cost does not grow with the laws.
+    // One entity per parameter with a line per law, so the cost does not grow with the laws.
     let per_law = |source: &dyn Fn(usize) -> Source| {
         estimators
             .iter()
@@ -247,16 +271,19 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
             .collect::<Vec<_>>()
     };
     for i in 0..NUM_PARAMS {
+        let truth = ("truth".to_owned(), TRUTH_COLOR, Source::Truth(i));
+        all.push(Series::independent(
+            paths::param(i),
+            std::iter::once(truth).chain(per_law(&|e| Source::Estimate(e, i))),
+        ));
+        all.push(Series::independent(paths::param_error(i), per_law(&|e| Source::Error(e, i))));
+    }
+    for i in 0..NUM_PARAMS {
         all.push(Series::overview(paths::param_log_error(i), per_law(&|e| Source::LogError(e, i))));
     }
     all.push(Series::overview(paths::largest_log_error(), per_law(&Source::WorstLogError)));
+    all.push(Series::new(paths::estimators_active(), per_law(&Source::Active)));
     for (e, &name) in estimators.iter().enumerate() {
-        let color = PALETTE[e % PALETTE.len()];
-        for i in 0..NUM_PARAMS {
-            all.push(Series::single(paths::param_estimate(i, name), name, color, Source::Estimate(e, i)));
-            let error = format!("{name} error [%]");
-            all.push(Series::single(paths::param_error(i, name), error, color, Source::Error(e, i)));
-        }
         all.push(Series::new(
             paths::lambda_min(name),
             LAMBDA_BLOCKS
@@ -264,7 +291,12 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
                 .enumerate()
                 .map(|(b, block)| (format!("λmin {block}"), PALETTE[b % PALETTE.len()], Source::LambdaMin(e, b))),
         ));
-        all.push(Series::single(paths::estimator_active(name), name, color, Source::Active(e)));
+        all.push(Series::new(
+            paths::relative_standard_error(name),
+            LAMBDA_BLOCKS.iter().enumerate().map(|(b, block)| {
+                (format!("rel. std. error {block}"), PALETTE[b % PALETTE.len()], Source::LogRelativeStandardError(e, b))
+            }),
+        ));
     }
     all
 }
@@ -431,7 +463,12 @@ impl<'a> Sender<'a> {
 /// [`paths::LOG_ERROR_FLOOR`]…[`paths::LOG_ERROR_CEILING`] (a diverged estimate sits on the ceiling); NaN while
 /// there is no estimate.
 fn log_error_percent(index: usize, estimate: f64, truth: f64) -> f64 {
-    let percent = 100.0 * crate::metric::error_fraction(index, estimate, truth);
+    log_percent(100.0 * crate::metric::error_fraction(index, estimate, truth))
+}
+
+/// log10 of a non-negative figure in %, within [`paths::LOG_ERROR_FLOOR`]…[`paths::LOG_ERROR_CEILING`] (+∞ on
+/// the ceiling); NaN stays NaN.
+fn log_percent(percent: f64) -> f64 {
     if percent.is_nan() { f64::NAN } else { percent.log10().clamp(paths::LOG_ERROR_FLOOR, paths::LOG_ERROR_CEILING) }
 }
 
