@@ -38,6 +38,8 @@ pub struct Latest {
     pub estimate: [f64; PARAMETER_COUNT],
     /// λmin per block.
     pub lambda_min: [f64; BLOCK_COUNT],
+    /// The monitor's relative standard error per parameter [1] (infinite while it has too little data).
+    pub relative_standard_error: [f64; PARAMETER_COUNT],
     /// Excitation verdict per block.
     pub excited: [bool; BLOCK_COUNT],
 }
@@ -46,6 +48,7 @@ impl Latest {
     const NONE: Latest = Latest {
         estimate: [f64::NAN; PARAMETER_COUNT],
         lambda_min: [f64::NAN; BLOCK_COUNT],
+        relative_standard_error: [f64::NAN; PARAMETER_COUNT],
         excited: [false; BLOCK_COUNT],
     };
 }
@@ -134,8 +137,12 @@ impl EstimatorBank {
                     run.relative_standard_error = d.excitation.relative_standard_error;
                     run.updates = d.updates;
                     run.first_excited_s = d.excitation.first_excited_s;
-                    member.latest =
-                        Latest { estimate, lambda_min: d.excitation.lambda_min, excited: d.excitation.excited };
+                    member.latest = Latest {
+                        estimate,
+                        lambda_min: d.excitation.lambda_min,
+                        relative_standard_error: d.excitation.relative_standard_error,
+                        excited: d.excitation.excited,
+                    };
                 } else {
                     run.diverged = true;
                 }
@@ -184,6 +191,7 @@ impl EstimatorBank {
         self.members.iter().map(move |m| EstimatorSample {
             estimate: m.latest.estimate,
             lambda_min_blocks: m.latest.lambda_min,
+            relative_standard_error: m.latest.relative_standard_error,
             active: fed && !m.run.diverged,
         })
     }

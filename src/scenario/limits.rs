@@ -66,14 +66,15 @@ const STUDY_CELL_BYTES: f64 = 48.0;
 /// Longest scenario or estimator name [characters].
 pub const MAX_NAME_CHARS: usize = 100;
 
-/// Estimator names that would collide with the recording's own entities (`params/a1/truth`).
+/// Estimator names that would collide with the recording's own series (the `truth` line of `params/a{i}`).
 pub const RESERVED_ESTIMATOR_NAMES: &[&str] = &["truth"];
 
 /// Bytes one recorded sample takes in the trace, without estimators: one [`TraceRow`] (every vehicle signal).
 const TRACE_SAMPLE_BYTES: f64 = std::mem::size_of::<TraceRow>() as f64;
-/// Bytes per estimator per recorded sample: its estimates, λmin per block and the `active` flag (each a column of
+/// Bytes per estimator per recorded sample: its estimates, relative standard errors, λmin per block and the `active`
+/// flag (each a column of
 /// its own, so without the padding of [`crate::trace::EstimatorSample`]).
-const TRACE_ESTIMATOR_BYTES: f64 = (std::mem::size_of::<[f64; PARAMETER_COUNT]>()
+const TRACE_ESTIMATOR_BYTES: f64 = (2 * std::mem::size_of::<[f64; PARAMETER_COUNT]>()
     + std::mem::size_of::<[f64; BLOCK_COUNT]>()
     + std::mem::size_of::<bool>()) as f64;
 /// Bytes per estimator tick of its history: one [`EstimatePoint`] (time, estimates, truths).
