@@ -6,7 +6,7 @@ description: >
   0.30 kg, the nominal model now 33 % low). The lissajous of vehicle-paper excites every block; the paper's law
   (scale-free defaults) feeds its a1…a7 to the controller, each block only while its excitation verdict holds
   (controller.adaptation defaults: 0.5 s of verdict, 1 /s rate limit, within ×2 of nominal, else nominal). Ideal
-  sensors and applied inputs, so that only the model matters. Measured (tests/scenarios.rs,
+  sensors and applied inputs, so that only the model matters. Measured (tests/it/scenarios.rs,
   a_wrong_nominal_model_degrades_tracking_and_adaptive_control_restores_it), RMS tracking error 8–15 s / 15–30 s:
   oracle model (exact initial mass, not told of the payload) 3.6 / 105 mm; the 20 %-low nominal model 109 / 298 mm;
   adaptive on this law 3.6 / 38.8 mm, back below 10 mm (1 s RMS) 7.1 s after the pick-up; adaptive on RLS 3.6 / 57

@@ -15,7 +15,9 @@ description: >
   paper law). The scale-free excitation verdict, which judges the residual's variance, calls the three rotational
   blocks NOT excited: the model no longer explains the data, so the verdict refuses to vouch for those estimates
   (and adaptive control would keep the nominal torques). Tracking: RMS 67 mm (the controller does not know the
-  H-force drag).
+  H-force drag). The extended model (batch_ls_damping, adaptive_damping: a rate-damping column per rotational axis,
+  projected out exactly) cuts batch LS's a3 bias from 17.9 % to 2.7 % and a5's from 13.8 % to 5.3 %, but not a6's:
+  the rotor drag's yaw torque is a hub-velocity moment, not rate damping (docs/scenarios.md).
 seed: 1
 duration_s: 20
 physics:

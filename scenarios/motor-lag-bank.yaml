@@ -6,7 +6,7 @@ description: >
   commands through their own motor model, each with another candidate τ_m (10–35 ms), and the gyro-DLPF alignment.
   The right τ_m leaves the smallest residual: the relative standard error of the monitor's least-squares solution
   (the scale-free verdict's measure, over a 20 s memory) is smallest for the candidates next to the truth, and so
-  are the estimates' errors. tests/scenarios.rs checks that the bank picks a candidate within 2.5 ms of 22 ms and
+  are the estimates' errors. tests/it/scenarios.rs checks that the bank picks a candidate within 2.5 ms of 22 ms and
   that its a2, a4 are within 3 %. Tenths of milliseconds in the names: tau_225 is 22.5 ms.
 seed: 7
 duration_s: 30

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Regenerates the example flight log (a seeded simulated flight at the paper's 200 Hz setting) and the golden
-# estimates that `quadest replay` must reproduce from it (tests/replay.rs checks them to a relative 1e-9).
+# estimates that `quadest replay` must reproduce from it (tests/it/replay.rs checks them to a relative 1e-9).
 #
 # The log keeps what a real flight log holds (measurements, mocap position, gravity) plus the simulator's truth; the
 # live estimates that `run --log-csv` also writes (est_* columns) are dropped, since the golden file holds them.

@@ -1,5 +1,5 @@
 //! Unit tests of excitation signals: validation messages, Schroeder phases, taper, set summation. Spectral and
-//! statistical checks are in `sim/tests/excitation_signals.rs`.
+//! statistical checks are in `sim/tests/it/excitation_signals.rs`.
 
 use super::*;
 use approx::assert_relative_eq;

@@ -1,5 +1,5 @@
 //! Unit tests of reference trajectories: windows and holds, validation messages. Derivative consistency of every
-//! kind is checked in `sim/tests/excitation_trajectory.rs`.
+//! kind is checked in `sim/tests/it/excitation_trajectory.rs`.
 
 use super::*;
 use approx::assert_relative_eq;

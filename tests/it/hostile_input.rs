@@ -300,11 +300,18 @@ fn the_trace_memory_estimate_matches_a_real_flight() {
         + size(&t.inputs_commanded[0])
         + size(&t.inputs_applied[0])
         + size(&t.rotor_speeds_rad_s[0])
+        + size(&t.rotor_speeds_telemetry_rad_s[0])
         + size(&t.truth_params[0]);
     let estimators: usize = t
         .estimators
         .iter()
-        .map(|e| e.estimates.len() * (size(&e.estimates[0]) + size(&e.lambda_min_blocks[0]) + size(&e.active[0])))
+        .map(|e| {
+            e.estimates.len()
+                * (size(&e.estimates[0])
+                    + size(&e.relative_standard_error[0])
+                    + size(&e.lambda_min_blocks[0])
+                    + size(&e.active[0]))
+        })
         .sum();
     let histories: usize = result
         .estimators

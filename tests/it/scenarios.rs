@@ -131,7 +131,7 @@ fn every_shipped_scenario_has_a_test() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "yaml") {
             let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
-            assert!(TESTED.contains(&stem.as_str()), "scenarios/{stem}.yaml has no test in tests/scenarios.rs");
+            assert!(TESTED.contains(&stem.as_str()), "scenarios/{stem}.yaml has no test in tests/it/scenarios.rs");
         }
     }
 }
