@@ -344,11 +344,14 @@ pub struct EstimatorSpec {
 }
 
 impl EstimatorSpec {
+    /// The scenario's own default: the paper's 5 ms (the estimator crate's nominal 1 kHz is for a bare
+    /// `EstimatorConfig`).
     fn default_rate_hz() -> f64 {
         200.0
     }
+    /// The estimator crate's default filter time constant (the paper's k = 1 ms).
     fn default_filter_time_constant_s() -> f64 {
-        0.001
+        FilterConfig::default().time_constant_s
     }
     fn default_true() -> bool {
         true
