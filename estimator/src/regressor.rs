@@ -355,7 +355,7 @@ impl RegressorConfig {
         Ok(Raw {
             differentiated,
             inputs,
-            measured: Measured { body_z_world, products, terms: term_channels(s) },
+            measured: Measured { body_z_world, products, terms: SVector::zeros() },
             accelerometer,
         })
     }
@@ -509,7 +509,11 @@ impl RegressorBuilder {
     /// Feeds one sample. Returns the regression and the step dt it covers, or `None` for the sample that
     /// primes the filters ([`FilterInitialisation::FirstSample`]). On error nothing changes.
     pub fn push(&mut self, sample: &Sample) -> Result<Option<(Regression, TimeStep)>, SampleError> {
-        let raw = self.config.raw(sample)?;
+        let mut raw = self.config.raw(sample)?;
+        if self.terms.has_columns() {
+            // Only when model terms are configured: the paper's model needs none of these channels.
+            raw.measured.terms = term_channels(sample);
+        }
         let dt = match self.previous_time_s {
             Some(previous_s) => {
                 if sample.time_s.partial_cmp(&previous_s) != Some(core::cmp::Ordering::Greater) {
