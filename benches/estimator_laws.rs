@@ -11,8 +11,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{UnitQuaternion, Vector3};
 use quadest_estimator::regressor::RegressorBuilder;
 use quadest_estimator::{
-    EstimationLaw, Estimator, EstimatorConfig, FilterConfig, Inputs, Law, LawConfig, LawKind, LawSetup, Regression,
-    RegressorConfig, Sample, TimeStep,
+    BandConfig, Damping, EstimationLaw, Estimator, EstimatorConfig, FilterConfig, Inputs, Law, LawConfig, LawKind,
+    LawSetup, ModelTermsConfig, Regression, RegressorConfig, Sample, TimeStep, Trim,
 };
 use rapier3d::prelude::*;
 use std::hint::black_box;
@@ -87,6 +87,28 @@ fn laws(c: &mut Criterion) {
     // Sample times must increase: keep shifting the record by its length.
     let period = SAMPLES as f64 * DT_S;
     c.bench_function("estimator_update_adaptive", |b| {
+        b.iter(|| {
+            let mut s = samples[i % SAMPLES];
+            s.time_s += (i / SAMPLES) as f64 * period;
+            if i % SAMPLES == 0 && i > 0 {
+                estimator.restart_filters();
+            }
+            black_box(estimator.update(black_box(&s)).expect("valid sample"));
+            i += 1;
+        });
+    });
+
+    // The same pipeline with every model term on (trim and rate damping per axis, drag, a 1 Hz band).
+    let terms = ModelTermsConfig {
+        trim: [Trim::Constant; 3],
+        damping: [Damping::Rate; 3],
+        drag: true,
+        band: Some(BandConfig { high_pass_hz: 1.0, low_pass_hz: None }),
+        ..ModelTermsConfig::default()
+    };
+    let mut estimator = Estimator::new(&EstimatorConfig { terms, ..EstimatorConfig::default() }).expect("valid");
+    let mut i = 0;
+    c.bench_function("estimator_update_adaptive_all_terms", |b| {
         b.iter(|| {
             let mut s = samples[i % SAMPLES];
             s.time_s += (i / SAMPLES) as f64 * period;

@@ -15,8 +15,8 @@ description: >
   paper law). The scale-free excitation verdict, which judges the residual's variance, calls the three rotational
   blocks NOT excited: the model no longer explains the data, so the verdict refuses to vouch for those estimates
   (and adaptive control would keep the nominal torques). Tracking: RMS 67 mm (the controller does not know the
-  H-force drag). The extended model (batch_ls_damping, adaptive_damping: a rate-damping column per rotational axis,
-  projected out exactly) cuts batch LS's a3 bias from 17.9 % to 2.7 % and a5's from 13.8 % to 5.3 %, but not a6's:
+  H-force drag). The extended model (every law again as *_damping: a rate-damping column per rotational axis, projected
+  out exactly) cuts batch LS's a3 bias from 17.9 % to 2.7 % and a5's from 13.8 % to 5.3 %, but not a6's:
   the rotor drag's yaw torque is a hub-velocity moment, not rate damping (docs/scenarios.md).
 seed: 1
 duration_s: 20
@@ -71,8 +71,12 @@ estimators:
   - {name: batch_ls, law: {kind: batch_ls}, rate_hz: 200, inputs: applied}
   # The extended model (estimators[].terms, issue 14): a rate-damping column per rotational axis, projected out
   # exactly; the same laws otherwise.
-  - {name: batch_ls_damping, law: {kind: batch_ls}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
   - {name: adaptive_damping, law: {kind: adaptive}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
+  - {name: finite_time_damping, law: {kind: finite_time}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
+  - {name: rls_damping, law: {kind: rls}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
+  - {name: gradient_damping, law: {kind: gradient}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
+  - {name: drem_damping, law: {kind: drem}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
+  - {name: batch_ls_damping, law: {kind: batch_ls}, rate_hz: 200, inputs: applied, terms: {damping: rate}}
   # The paper's absolute Γ = 10 and λmin check, for comparison (what it reaches depends on the vehicle's size).
 expect:
   - kind: no_crash

@@ -10,7 +10,7 @@
 //! | `batch_ls` | least squares over the whole record | solve (ΣYᵀY) Ẑ = ΣYᵀX |
 //! | `iv` | recursive instrumental variables | solve (Σ ζ Yᵀ) Ẑ = Σ ζ X, ζ the delayed regressor |
 //!
-//! Every law works on the four blocks of [`BlockId`](crate::BlockId) as independent 1×1/2×2 subproblems with
+//! Every law works on the four blocks of [`BlockId`] as independent 1×1/2×2 subproblems with
 //! fixed-size types: no allocation per update. Each law is fed only regressions built from measurements; none
 //! ever sees the true parameters. Bounds ([`Bounds`]) are applied by projection after every update.
 
