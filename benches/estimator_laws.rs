@@ -82,22 +82,7 @@ fn laws(c: &mut Criterion) {
     }
     group.finish();
 
-    let mut estimator = Estimator::new(&EstimatorConfig::default()).expect("default is valid");
-    let mut i = 0;
-    // Sample times must increase: keep shifting the record by its length.
-    let period = SAMPLES as f64 * DT_S;
-    c.bench_function("estimator_update_adaptive", |b| {
-        b.iter(|| {
-            let mut s = samples[i % SAMPLES];
-            s.time_s += (i / SAMPLES) as f64 * period;
-            if i % SAMPLES == 0 && i > 0 {
-                estimator.restart_filters();
-            }
-            black_box(estimator.update(black_box(&s)).expect("valid sample"));
-            i += 1;
-        });
-    });
-
+    bench_pipeline(c, "estimator_update_adaptive", &samples, &EstimatorConfig::default());
     // The same pipeline with every model term on (trim and rate damping per axis, drag, a 1 Hz band).
     let terms = ModelTermsConfig {
         trim: [Trim::Constant; 3],
@@ -106,9 +91,21 @@ fn laws(c: &mut Criterion) {
         band: Some(BandConfig { high_pass_hz: 1.0, low_pass_hz: None }),
         ..ModelTermsConfig::default()
     };
-    let mut estimator = Estimator::new(&EstimatorConfig { terms, ..EstimatorConfig::default() }).expect("valid");
+    bench_pipeline(
+        c,
+        "estimator_update_adaptive_all_terms",
+        &samples,
+        &EstimatorConfig { terms, ..Default::default() },
+    );
+}
+
+/// The whole estimator (filter, regressor, model terms, law, monitor) per sample, cycling through `samples`.
+fn bench_pipeline(c: &mut Criterion, name: &str, samples: &[Sample], config: &EstimatorConfig) {
+    let mut estimator = Estimator::new(config).expect("valid configuration");
     let mut i = 0;
-    c.bench_function("estimator_update_adaptive_all_terms", |b| {
+    // Sample times must increase: keep shifting the record by its length.
+    let period = SAMPLES as f64 * DT_S;
+    c.bench_function(name, |b| {
         b.iter(|| {
             let mut s = samples[i % SAMPLES];
             s.time_s += (i / SAMPLES) as f64 * period;

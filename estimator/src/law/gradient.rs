@@ -112,23 +112,21 @@ impl BlockStep for GradientStep<'_> {
 impl EstimationLaw for GradientLaw {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let s = dt.seconds();
-        let t = regression.thrust_stats();
-        let r = [0, 1, 2].map(|j| regression.rotational_stats(j));
+        // This regression's YᵀY and YᵀX, block by block (no memory: the instantaneous gradient).
+        let mut single = Information::default();
+        single.accumulate(regression, 0.0, 1.0);
         let normalised = matches!(self.gain, GainRule::TimeConstant(_));
         if normalised {
             let (decay, weight) = self.power_forgetting.coefficients(dt);
             let mut diag = Parameters::zeros();
-            diag[0] = t.yty[(0, 0)];
-            for (j, rj) in r.iter().enumerate() {
-                diag.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&rj.yty.diagonal());
+            diag[0] = single.thrust.p[(0, 0)];
+            for (j, b) in single.rotational.iter().enumerate() {
+                diag.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&b.p.diagonal());
             }
             self.power = self.power * decay + diag * weight;
             self.power_weight_s = self.power_weight_s * decay + weight;
         }
         let mean_power = if self.power_weight_s > 0.0 { self.power / self.power_weight_s } else { self.power };
-        // This regression's YᵀY and YᵀX, block by block (no memory: the instantaneous gradient).
-        let mut single = Information::default();
-        single.accumulate(regression, 0.0, 1.0);
         let mut step = GradientStep { gain: &self.gain, mean_power: &mean_power, normalised, nu: self.nu, s };
         step_blocks(&mut self.z, &single, &mut step);
         self.bounds.project(&mut self.z);
