@@ -2,7 +2,7 @@
 //!
 //! Every error quadest reports — the summary table and its times to 5 %/1 %, the `converges` and `biased`
 //! expectations, the Monte Carlo files (`runs.csv`, `curves.csv`, `summary.json`) and the recordings'
-//! `params/a{i}/error` series (one line per estimator) — is computed here, so a number means the same wherever it
+//! `convergence/a{i}` series (log10 of the error in %, one line per estimator) — is computed here, so a number means the same wherever it
 //! is read.
 //!
 //! The error of parameter `a{i}` is `|estimate − truth| / s_i(truth)`, a fraction (× 100 for percent), with the

@@ -18,7 +18,6 @@
 //! | `world/trajectory`, `world/reference` | flown and reference paths (static line strips) |
 //! | `world/reference/setpoint` | reference position per sample |
 //! | `params/a{i}` | the true value, then every estimator's estimate (one instance each, NaN — a gap — where one has no estimate yet) |
-//! | `params/a{i}/error` | every estimator's signed error [%] ([`crate::metric::signed_error_fraction`] × 100: relative to \|truth\|, or to max(\|truth\|, 0.05) for a3, a5, a7; one instance each, NaN where one has no estimate) |
 //! | `convergence/a{i}` | log10 of \|error\| [%] (0 is 1 %) of every estimator (one instance each, NaN — a gap — where one has no estimate), clamped to −4…3, every 5th sample |
 //! | `convergence/largest` | per estimator (one instance each), the largest of a1…a7's log10 \|error\| [%] |
 //! | `summary` | the run's summary, markdown: flight, final \|error\| and time to 5 % per law and parameter, verdicts (static; from the trace alone when written by [`write_rrd`]) |
@@ -55,9 +54,7 @@ use rerun::RecordingStream;
 use rerun::external::re_log_encoding::EncodeError;
 
 pub(crate) use self::blueprint::Properties;
-pub use self::blueprint::{
-    ERROR_RANGE_PERCENT, LARGEST_LOG_ERROR_RANGE, LOG_ERROR_RANGE, Layout, TRUTH_BAND_SHARE, TruthRange, blueprint,
-};
+pub use self::blueprint::{LARGEST_LOG_ERROR_RANGE, LOG_ERROR_RANGE, Layout, TRUTH_BAND_SHARE, TruthRange, blueprint};
 pub(crate) use self::send::{PALETTE, PALETTE_NAMES};
 use self::sink::EncodingSink;
 pub use self::summary_doc::run_markdown;
@@ -233,7 +230,7 @@ pub fn recording_id(meta: &RecordingMeta) -> String {
     format!("{}-seed-{}", meta.scenario_name, meta.seed)
 }
 
-/// Sends `trace` and `meta` to `rec`: properties, static geometry and styles, the blueprint, then every series as
+/// Sends `trace` and `meta` to `rec`: properties, static geometry, the blueprint, then every series (with its style) as
 /// columns.
 ///
 /// Returns at once after checking the trace when `rec` is disabled. Sending never adds `log_time`/`log_tick`; the
@@ -250,7 +247,7 @@ pub fn record(rec: &RecordingStream, trace: &Trace, meta: &RecordingMeta) -> Res
     }
     send_layout(rec, meta, &estimator_names(trace), truth_range(trace).as_ref())?;
     let sender = send::Sender::new(rec);
-    sender.rows(trace, 0..trace.len())?;
+    sender.rows(trace, 0..trace.len(), &mut send::Styled::default())?;
     sender.closing(trace, meta, None)
 }
 
@@ -267,14 +264,14 @@ fn truth_range(trace: &Trace) -> Option<TruthRange> {
     range.iter().all(|(lo, hi)| lo <= hi).then_some(range)
 }
 
-/// The part of a recording known before the flight: properties, static geometry, series styles and blueprint.
+/// The part of a recording known before the flight: properties, static geometry and blueprint.
 fn send_layout(
     rec: &RecordingStream,
     meta: &RecordingMeta,
     estimators: &[&str],
     truth: Option<&TruthRange>,
 ) -> Result<(), RecordingError> {
-    send::Sender::new(rec).layout(meta, estimators)?;
+    send::Sender::new(rec).layout(meta)?;
     if rerun::decide_logging_enabled(true) {
         blueprint(estimators, truth).send(rec).map_err(|source| RecordingError::Blueprint { source })?;
     }
@@ -297,7 +294,7 @@ pub fn write_rrd(path: &Path, trace: &Trace, meta: &RecordingMeta) -> Result<Pat
 /// One `.rrd` file being recorded: started before the flight with what is known then, finished with the samples.
 ///
 /// [`RrdWriter::start`] creates a hidden temporary file beside the final one and sends the layout — recording name
-/// and `scenario` property, vehicle drawing, the legend name and colour of every series, the blueprint — from a
+/// and `scenario` property, vehicle drawing, the blueprint — from a
 /// background thread; the stream's encoder turns each chunk into `.rrd` bytes and writes them as it arrives, so
 /// this work runs on the second core while the vehicle flies. [`RrdWriter::finish`] sends the samples (encoded
 /// while later columns are still being built), ends the stream, syncs the file and renames it over the final path.
@@ -322,8 +319,8 @@ pub struct RrdWriter {
     early_rows: usize,
     /// Samples already sent (or being sent by `early`).
     sent_rows: usize,
-    /// The thread sending the early block, until `finish` joins it.
-    early: Option<JoinHandle<Result<(), RecordingError>>>,
+    /// The thread sending the early block (and saying which series' styles went with it), until `finish` joins it.
+    early: Option<JoinHandle<Result<send::Styled, RecordingError>>>,
     /// An error met by [`Self::progress`], reported by `finish`.
     pending: Option<RecordingError>,
     /// The run's markdown summary for the `summary` document (see [`Self::set_summary`]).
@@ -468,9 +465,11 @@ impl RrdWriter {
         let rows = trace.len();
         let (copy, rec, path) = (trace.clone(), self.rec.clone(), self.path.clone());
         let send = move || {
+            let mut styled = send::Styled::default();
             send::Sender::new(&rec)
-                .rows(&copy, 0..rows)
-                .map_err(|source| RecordingError::Record { path, source: source.into() })
+                .rows(&copy, 0..rows, &mut styled)
+                .map_err(|source| RecordingError::Record { path, source: source.into() })?;
+            Ok(styled)
         };
         match std::thread::Builder::new().name("quadest-rrd-early".to_owned()).spawn(send) {
             Ok(handle) => self.early = Some(handle),
@@ -515,14 +514,16 @@ impl RrdWriter {
             return Err(RecordingError::TraceMismatch { path, reason });
         }
         let meta = RecordingMeta { outcome: outcome.to_owned(), ..self.meta.clone() };
+        // The early block ended long before the flight did; what it styled, the last rows do not style again.
+        let mut styled = match self.early.take() {
+            Some(early) => early.join().map_err(|_panic| RecordingError::SenderThread { path: path.clone() })??,
+            None => send::Styled::default(),
+        };
         let sender = send::Sender::new(&self.rec);
-        sender.rows(trace, self.sent_rows..trace.len()).map_err(wrap)?;
+        sender.rows(trace, self.sent_rows..trace.len(), &mut styled).map_err(wrap)?;
         sender.closing(trace, &meta, self.summary.as_deref()).map_err(wrap)?;
         if let Some(layout) = self.layout.take() {
             layout.join().map_err(|_panic| RecordingError::SenderThread { path: path.clone() })?.map_err(wrap)?;
-        }
-        if let Some(early) = self.early.take() {
-            early.join().map_err(|_panic| RecordingError::SenderThread { path: path.clone() })??;
         }
         self.rec.flush_blocking().map_err(|source| RecordingError::Flush { path: path.clone(), source })?;
         let write_error = |source| RecordingError::Write { path: path.clone(), temp: self.temp.clone(), source };

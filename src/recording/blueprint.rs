@@ -3,9 +3,8 @@
 //! Tabs: *Overview* (3D world and the run's summary beside, per parameter, |error| of every law on a log scale
 //! (`convergence/a{i}`), led by the largest |error| of a1…a7 per law, the only plot with a legend; the time cursor
 //! follows the end of the data, so the 3D view shows where the flight ended), *Parameters* (one plot per parameter
-//! with the truth and every estimate, y range clamped to a band around the truth when it is known), *Errors*
-//! (signed error per parameter in %, [`crate::metric::signed_error_fraction`] × 100, y range ±[`ERROR_RANGE_PERCENT`]),
-//! *Excitation* (per estimator, λmin of each block of P and the relative standard error of each block on a log
+//! with the truth and every estimate, y range clamped to a band around the truth when it is known: the sign of an
+//! error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block of P and the relative standard error of each block on a log
 //! scale; when each estimator was fed), *Sensors* (gyro against true rates, accelerometer against true specific
 //! force) and *Inputs* (commanded against applied U1…U4, motor speeds, true velocity).
 //!
@@ -30,10 +29,6 @@ use rerun::{AsComponents as _, EntityPath, RecordingStream, RecordingStreamBuild
 
 use super::SIM_TIMELINE;
 use super::paths;
-
-/// Visible range of the signed-error plots: ±10 % [%]. The first transient (an estimate starting at 0 is −100 %)
-/// leaves the plot; what stays is the approach to 0 that the 5 % and 1 % criteria judge. Zooming out shows all.
-pub const ERROR_RANGE_PERCENT: f64 = 10.0;
 
 /// Visible range of the Monte Carlo error envelopes (`summary.rrd`): log10 of the error in %, from 0.001 % to
 /// 300 %. The flight's per-parameter log plots use the automatic range: their values are clamped to 0.0001–1000 %.
@@ -184,7 +179,6 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     let overview = Horizontal::new([left.into(), convergence.into()]).with_column_shares([1.2, 2.0]);
 
     let params = Grid::new((0..NUM_PARAMS).map(|i| param_view(&mut props, i, truth))).with_grid_columns(2);
-    let errors = Grid::new((0..NUM_PARAMS).map(|i| error_view(&mut props, i))).with_grid_columns(2);
 
     // Plots of several lines name them in the title and hide the legend, which would cover curves filling the
     // plot (noisy sensors, inputs, λmin blocks that level off).
@@ -233,7 +227,6 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     let tabs = Tabs::new([
         overview.with_name("Overview").into(),
         params.with_name("Parameters").into(),
-        errors.with_name("Errors").into(),
         excitation.with_name("Excitation").into(),
         sensors.with_name("Sensors").into(),
         inputs.with_name("Inputs").into(),
@@ -252,16 +245,6 @@ fn param_view(props: &mut Properties, index: usize, truth: Option<&TruthRange>) 
     });
     let name = format!("{} (grey: truth)", paths::param_name(index));
     props.time_series(TimeSeriesView::new(name).with_origin(paths::param(index)).with_contents(contents), range, None)
-}
-
-/// Parameter `a{index + 1}`: error of every estimate [%] (signed, [`crate::metric::signed_error_fraction`] × 100),
-/// within ±[`ERROR_RANGE_PERCENT`].
-fn error_view(props: &mut Properties, index: usize) -> ContainerLike {
-    let title = format!("{} error [%]", paths::param_name(index));
-    let view = TimeSeriesView::new(title)
-        .with_origin(paths::param(index))
-        .with_contents([paths::include(&paths::param_error(index))]);
-    props.time_series(view, Some([-ERROR_RANGE_PERCENT, ERROR_RANGE_PERCENT]), None)
 }
 
 /// Parameter `a{index + 1}`: log10 of |error| [%] of every estimate (one entity, a line per law; the values are

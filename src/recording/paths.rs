@@ -62,12 +62,6 @@ pub(super) fn param(index: usize) -> EntityPath {
     path(["params".to_owned(), param_name(index)])
 }
 
-/// `params/a{i}/error`: every estimator's signed error [%], [`crate::metric::signed_error_fraction`] × 100, one
-/// instance each in trace order (NaN where an estimator has no estimate).
-pub(super) fn param_error(index: usize) -> EntityPath {
-    path(["params", &param_name(index), "error"])
-}
-
 /// `convergence/a{i}`: log10 of |error| in % (0 is 1 %) of every estimator, one instance each in trace order
 /// (NaN, a gap, where an estimator has no estimate), within [`LOG_ERROR_FLOOR`]…[`LOG_ERROR_CEILING`].
 pub(super) fn param_log_error(index: usize) -> EntityPath {
@@ -142,7 +136,7 @@ mod tests {
     #[test]
     fn paths_render_as_documented() {
         assert_eq!(param(0).to_string(), "/params/a1");
-        assert_eq!(param_error(6).to_string(), "/params/a7/error");
+        assert_eq!(param_log_error(6).to_string(), "/convergence/a7");
         assert_eq!(lambda_min("adaptive").to_string(), "/excitation/adaptive/lambda_min");
         assert_eq!(input(3).to_string(), "/inputs/U4");
         assert_eq!(motor_speeds().to_string(), "/motors/speed");

@@ -1,7 +1,8 @@
-//! Sending a recording to a stream in three parts: the *layout* (properties, vehicle drawing, series styles), known
-//! before the flight; the *rows* of the samples, one `send_columns` call per entity for a range of samples (sent in
-//! consecutive ranges while flying and after); and the *closing* part (the `run` property, the flown and reference
-//! paths), which needs the whole flight.
+//! Sending a recording to a stream in three parts: the *layout* (properties, vehicle drawing), known before the
+//! flight; the *rows* of the samples, one `send_columns` call per entity for a range of samples (sent in
+//! consecutive ranges while flying and after), the first chunk of each series carrying its legend names and colours
+//! in its first row; and the *closing* part (the `run` property, the flown and reference paths), which needs the
+//! whole flight.
 //!
 //! Samples that are not finite (NaN before a sensor's first sample or before an estimator first runs) are dropped
 //! from their own series only, so every series holds exactly its finite samples on the `sim_time` timeline.
@@ -9,12 +10,14 @@
 use std::ops::Range;
 use std::sync::Arc;
 
+use rerun::AsComponents as _;
 use rerun::datatypes::Rgba32;
-use rerun::external::arrow::array::UInt64Array;
+use rerun::external::arrow::array::{Array as _, ListArray, UInt64Array};
+use rerun::external::arrow::buffer::{NullBuffer, OffsetBuffer};
 use rerun::{
     AnyValues, Boxes3D, Color, Ellipsoids3D, EntityPath, FillMode, LineStrips3D, MediaType, Points3D, RecordingStream,
-    Scalars, SerializedComponentColumn, SeriesLines, TextDocument, TimeColumn, Transform3D, TransformAxes3D,
-    ViewCoordinates,
+    Scalars, SerializedComponentBatch, SerializedComponentColumn, SeriesLines, TextDocument, TimeColumn, Transform3D,
+    TransformAxes3D, ViewCoordinates,
 };
 
 use quadest_estimator::PARAMETER_COUNT;
@@ -84,8 +87,6 @@ enum Source {
     Truth(usize),
     /// Estimate of (estimator, parameter).
     Estimate(usize, usize),
-    /// Signed error of (estimator, parameter) [%]: [`crate::metric::signed_error_fraction`] × 100.
-    Error(usize, usize),
     /// log10 of |error| [%] of (estimator, parameter), within [`paths::LOG_ERROR_FLOOR`]…[`paths::LOG_ERROR_CEILING`].
     LogError(usize, usize),
     /// The largest [`Source::LogError`] of (estimator) over a1…a7.
@@ -135,7 +136,7 @@ impl Series {
         Self { stride: OVERVIEW_STRIDE, ..Self::independent(entity, lines) }
     }
 
-    /// The legend names and colours, logged once.
+    /// The legend names and colours, sent once, with the series' first row.
     fn style(&self) -> SeriesLines {
         SeriesLines::new()
             .with_names(self.lines.iter().map(|l| l.label.as_str()))
@@ -184,11 +185,6 @@ impl Source {
             Source::MotorTelemetry(k) => column(&trace.rotor_speeds_telemetry_rad_s[r], k),
             Source::Truth(i) => column(&trace.truth_params[r], i),
             Source::Estimate(e, i) => column(&est(e).estimates[r], i),
-            Source::Error(e, i) => est(e).estimates[r]
-                .iter()
-                .zip(&trace.truth_params[rows])
-                .map(|(x, t)| 100.0 * crate::metric::signed_error_fraction(i, x[i], t[i]))
-                .collect(),
             Source::LogError(e, i) => est(e).estimates[r]
                 .iter()
                 .zip(&trace.truth_params[rows])
@@ -223,7 +219,7 @@ impl Source {
 /// Signals compared in one plot share one entity (one instance each), which keeps the number of chunks — what
 /// rerun's encoder and the file footer cost per — low: the three measured and three true axes of each sensor,
 /// commanded against applied per input, all rotor speeds, the velocity axes, the truth and every estimate of one
-/// parameter, every law's error of one parameter, the λmin blocks of one estimator, every estimator's activity.
+/// parameter, every law's log error of one parameter, the λmin blocks of one estimator, every estimator's activity.
 fn catalog(estimators: &[&str]) -> Vec<Series> {
     let mut all = Vec::new();
     let measured_and_true =
@@ -276,7 +272,6 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
             paths::param(i),
             std::iter::once(truth).chain(per_law(&|e| Source::Estimate(e, i))),
         ));
-        all.push(Series::independent(paths::param_error(i), per_law(&|e| Source::Error(e, i))));
     }
     for i in 0..PARAMETER_COUNT {
         all.push(Series::overview(paths::param_log_error(i), per_law(&|e| Source::LogError(e, i))));
@@ -299,6 +294,30 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
         ));
     }
     all
+}
+
+/// Which series (by their place in the catalog) have had their legend names and colours sent.
+#[derive(Debug, Default)]
+pub(super) struct Styled(Vec<bool>);
+
+impl Styled {
+    /// Whether series `k` is sent for the first time now; it counts as sent from here on.
+    fn first(&mut self, k: usize) -> bool {
+        if self.0.len() <= k {
+            self.0.resize(k + 1, false);
+        }
+        !std::mem::replace(&mut self.0[k], true)
+    }
+}
+
+/// `batch` as a column of `rows` rows (at least one): all of it in the first row, null in the others — null, not
+/// an empty list, which would clear the component from that row on.
+fn in_first_row(batch: SerializedComponentBatch, rows: usize) -> rerun::SerializationResult<SerializedComponentColumn> {
+    let descriptor = batch.descriptor.clone();
+    let (field, _, values, _) = SerializedComponentColumn::from(batch).list_array.into_parts();
+    let offsets = OffsetBuffer::from_lengths(std::iter::once(values.len()).chain(std::iter::repeat_n(0, rows - 1)));
+    let nulls = NullBuffer::from_iter((0..rows).map(|row| row == 0));
+    Ok(SerializedComponentColumn::new(ListArray::try_new(field, offsets, values, Some(nulls))?, descriptor))
 }
 
 /// Sends to one stream, mapping rerun's errors to [`RecordingError`]s that name the entity.
@@ -337,8 +356,8 @@ impl<'a> Sender<'a> {
     }
 
     /// Everything that does not depend on the flown samples: the recording name, the `scenario` property (name,
-    /// yaml, seed), the frame convention, the vehicle drawing, and the legend name and colour of every series.
-    pub(super) fn layout(&self, meta: &RecordingMeta, estimators: &[&str]) -> Result<(), RecordingError> {
+    /// yaml, seed), the frame convention and the vehicle drawing.
+    pub(super) fn layout(&self, meta: &RecordingMeta) -> Result<(), RecordingError> {
         let properties = EntityPath::properties().to_string();
         let send_error = |source| RecordingError::Send { entity: properties.clone(), source };
         self.rec.send_recording_name(format!("{} (seed {})", meta.scenario_name, meta.seed)).map_err(send_error)?;
@@ -354,17 +373,15 @@ impl<'a> Sender<'a> {
         self.send_static(
             &paths::reference_setpoint(),
             &Points3D::update_fields().with_radii([3.0 * radius]).with_colors([Color::from(TRUTH_COLOR)]),
-        )?;
-        for series in catalog(estimators) {
-            self.send_static(&series.entity, &series.style())?;
-        }
-        Ok(())
+        )
     }
 
-    /// The samples `rows` of the trace: the vehicle pose, the setpoint and every scalar series. Sending the rows
-    /// of one trace in consecutive ranges gives the same series as sending them at once (in more chunks).
-    /// `trace` must have passed [`super::check`] and `rows` must lie within it.
-    pub(super) fn rows(&self, trace: &Trace, rows: Range<usize>) -> Result<(), RecordingError> {
+    /// The samples `rows` of the trace: the vehicle pose, the setpoint and every scalar series, each series'
+    /// legend names and colours in its first row unless `styled` says they went with an earlier range (and then
+    /// marked there). Sending the rows of one trace in consecutive ranges, in order and with one `styled`, gives
+    /// the same series as sending them at once (in more chunks). `trace` must have passed [`super::check`] and
+    /// `rows` must lie within it.
+    pub(super) fn rows(&self, trace: &Trace, rows: Range<usize>, styled: &mut Styled) -> Result<(), RecordingError> {
         let time_s = &trace.time_s[rows.clone()];
         let poses = trace.position_world_m[rows.clone()].iter().zip(&trace.world_from_body_xyzw[rows.clone()]);
         let (times_s, poses) = finite(time_s, poses, |(p, q)| all_finite(*p) && all_finite(*q));
@@ -379,10 +396,23 @@ impl<'a> Sender<'a> {
         self.send(&paths::reference_setpoint(), times_s, points.columns_of_unit_batches())?;
 
         let names: Vec<&str> = trace.estimators.iter().map(|e| e.name.as_str()).collect();
-        for series in catalog(&names) {
+        for (k, series) in catalog(&names).into_iter().enumerate() {
             let (times_s, values) = series.samples(trace, rows.clone());
-            let lengths = std::iter::repeat_n(series.lines.len(), times_s.len());
-            self.send(&series.entity, times_s, Scalars::new(values).columns(lengths))?;
+            let n = times_s.len();
+            if n == 0 {
+                continue;
+            }
+            let lengths = std::iter::repeat_n(series.lines.len(), n);
+            // The style in the first row of the series' first chunk, not in a static chunk of its own: rerun's
+            // encoder and footer cost per chunk, and the viewer carries a component forward from the row that set
+            // it (checked in the viewer; the read-back test checks the file).
+            let style: Vec<SerializedComponentBatch> =
+                if styled.first(k) { series.style().as_serialized_batches() } else { Vec::new() };
+            let columns = Scalars::new(values).columns(lengths).and_then(|scalars| {
+                let style = style.into_iter().map(|batch| in_first_row(batch, n)).collect::<Result<Vec<_>, _>>()?;
+                Ok(scalars.chain(style))
+            });
+            self.send(&series.entity, times_s, columns)?;
         }
         Ok(())
     }

@@ -187,15 +187,15 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
     assert_eq!(back.recording_ids, BTreeSet::from(["readback-seed-42".to_owned()]));
     assert_eq!(back.application_ids, BTreeSet::from(["quadest_readback".to_owned()]));
 
-    // Series: every parameter's truth and both estimates in one entity, both errors in another; a law without an
-    // estimate has a gap (NaN) there, the other lines keep their samples.
+    // Series: every parameter's truth and both estimates in one entity, both laws' log errors in another (every
+    // 5th sample); a law without an estimate has a gap (NaN) there, the other lines keep their samples.
     let scalars = rerun::Scalars::descriptor_scalars().component;
     let rows = temporal_rows(&back.recording, scalars);
     for i in 1..=7 {
         assert_eq!(rows.get(&format!("/params/a{i}")), Some(&SAMPLES), "a{i}");
         assert_eq!(instances(&back.recording, &format!("/params/a{i}"), scalars), [3], "truth, adaptive, rls");
-        assert_eq!(rows.get(&format!("/params/a{i}/error")), Some(&SAMPLES), "a{i} error");
-        assert_eq!(instances(&back.recording, &format!("/params/a{i}/error"), scalars), [2], "adaptive, rls");
+        assert_eq!(rows.get(&format!("/convergence/a{i}")), Some(&(SAMPLES / 5)), "a{i} log error");
+        assert_eq!(instances(&back.recording, &format!("/convergence/a{i}"), scalars), [2], "adaptive, rls");
     }
     assert_eq!(strings(&back.recording, "/params/a2", "SeriesLines:names"), ["truth", "adaptive", "rls"]);
     let a1 = scalar_values(&back.recording, "/params/a1");
@@ -326,12 +326,12 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
 /// Every entity a blueprint view names exists in the recording (an exact `+ /path` query: that entity; a
 /// `+ /path/**` query: something below it), and the views set their y range or legend as view properties.
 fn assert_blueprint_entities_exist(back: &Readback) {
-    // With two estimators: 3D, summary, 8 overview, 7 parameter and 7 error plots, λmin and relative standard
-    // error per estimator and one activity plot, 2 sensor and 6 input plots.
-    assert_blueprint_entities_exist_at_least(back, 37);
+    // With two estimators: 3D, summary, 8 overview and 7 parameter plots, λmin and relative standard error per
+    // estimator and one activity plot, 2 sensor and 6 input plots.
+    assert_blueprint_entities_exist_at_least(back, 30);
     let property = |name: &str| back.blueprint.iter().filter(|c| c.entity_path().to_string().ends_with(name)).count();
-    assert!(property("/ScalarAxis") >= 15, "y ranges of the parameter and error plots and the largest errors");
-    assert!(property("/PlotLegend") >= 35, "the legend of every time series: placed or hidden");
+    assert!(property("/ScalarAxis") >= 8, "y ranges of the parameter plots and of the largest errors");
+    assert!(property("/PlotLegend") >= 28, "the legend of every time series: placed or hidden");
 }
 
 /// Every entity a blueprint view names exists in the recording, and there are at least `min_queries` queries.
@@ -450,6 +450,24 @@ fn prefix(trace: &Trace, n: usize) -> Trace {
     t
 }
 
+/// The sample indices (over the entity's temporal chunks in time order) at which `entity` sets its legend names;
+/// none may be static.
+fn styled_rows(chunks: &[Chunk], entity: &str) -> Vec<usize> {
+    let names = rerun::SeriesLines::descriptor_names().component;
+    let mut of_entity: Vec<&Chunk> = chunks.iter().filter(|c| c.entity_path().to_string() == entity).collect();
+    assert!(of_entity.iter().all(|c| !c.is_static() || c.components().get_array(names).is_none()), "{entity}");
+    of_entity.sort_by_key(|c| c.timelines()[&"sim_time".into()].times_raw().first().copied());
+    let mut rows = Vec::new();
+    let mut offset = 0;
+    for chunk in of_entity {
+        if let Some(list) = chunk.components().get_array(names) {
+            rows.extend((0..list.len()).filter(|&i| list.is_valid(i)).map(|i| offset + i));
+        }
+        offset += chunk.num_rows();
+    }
+    rows
+}
+
 /// Every (entity, sim_time) sample of `component` in the temporal chunks.
 fn samples(chunks: &[Chunk], component: ComponentIdentifier) -> BTreeSet<(String, i64)> {
     let mut out = BTreeSet::new();
@@ -482,6 +500,13 @@ fn recording_streamed_while_flying_holds_the_same_samples_as_one_written_at_once
         r.recording.iter().filter(|c| !c.is_static() && c.entity_path().to_string() == "/params/a1").count()
     };
     assert_eq!((truth_chunks(&streamed), truth_chunks(&at_once)), (2, 1));
+    // Each series' legend names and colours went once, in its first row, whichever block carried it.
+    for r in [&streamed, &at_once] {
+        for entity in ["/params/a1", "/convergence/a1", "/sensors/gyro", "/excitation/rls/lambda_min"] {
+            assert_eq!(styled_rows(&r.recording, entity), [0], "{entity}");
+        }
+        assert_eq!(strings(&r.recording, "/params/a1", "SeriesLines:names"), ["truth", "adaptive", "rls"]);
+    }
     assert_eq!(strings(&streamed.recording, "/__properties/run", "outcome"), ["completed"]);
     assert_eq!(streamed.blueprint_stores.len(), 1);
     assert_eq!(
