@@ -24,6 +24,8 @@ struct State {
     encoder: Option<Encoder<BufWriter<File>>>,
     /// The first encoding or write error; later messages are dropped and `finish` reports it.
     error: Option<EncodeError>,
+    /// A second handle on the file, to sync what is written so far while the encoder goes on.
+    sync_handle: Option<File>,
 }
 
 /// A [`LogSink`] encoding into a file; clones share the same encoder.
@@ -38,10 +40,28 @@ impl EncodingSink {
     /// # Errors
     /// rerun's reason when the stream header cannot be written.
     pub(super) fn new(file: File) -> Result<Self, EncodeError> {
+        // Without a second handle, `sync_written` does nothing and `finish`'s caller syncs everything.
+        let sync_handle = file.try_clone().ok();
         let writer = BufWriter::with_capacity(BUFFER_BYTES, file);
         let encoder =
             Encoder::new_eager(re_build_info::CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, writer)?;
-        Ok(Self { state: Arc::new(Mutex::new(State { encoder: Some(encoder), error: None })) })
+        Ok(Self { state: Arc::new(Mutex::new(State { encoder: Some(encoder), error: None, sync_handle })) })
+    }
+
+    /// Writes out what is encoded so far and syncs it to the disk (`fdatasync`), so that the sync after
+    /// [`Self::finish`] has only the rest left to write: called from a background thread while the vehicle
+    /// still flies; messages arriving meanwhile wait. Best effort: a write error is kept for `finish` to report,
+    /// and a failed sync here fails the caller's last sync of the whole file too.
+    pub(super) fn sync_written(&self) {
+        let mut state = self.lock();
+        let State { encoder, error, sync_handle } = &mut *state;
+        let (Some(encoder), Some(handle), None) = (encoder.as_mut(), sync_handle.as_ref(), error.as_ref()) else {
+            return;
+        };
+        match encoder.flush_blocking() {
+            Ok(()) => drop(handle.sync_data()),
+            Err(e) => *error = Some(e),
+        }
     }
 
     fn lock(&self) -> MutexGuard<'_, State> {
