@@ -21,7 +21,7 @@
 //! | `convergence/a{i}` | log10 of \|error\| [%] (0 is 1 %) of every estimator (one instance each, NaN — a gap — where one has no estimate), clamped to −4…3, every 5th sample |
 //! | `convergence/largest` | per estimator (one instance each), the largest of a1…a7's log10 \|error\| [%] |
 //! | `summary` | the run's summary, markdown: flight, final \|error\| and time to 5 % per law and parameter, verdicts (static; from the trace alone when written by [`write_rrd`]) |
-//! | `excitation/{estimator}/lambda_min` | λmin of the blocks `a1`, `a2_a3`, `a4_a5`, `a6_a7` of P (4 instances) |
+//! | `excitation/{estimator}/lambda_min` | log10 of λmin of the blocks `a1`, `a2_a3`, `a4_a5`, `a6_a7` of P [unit of Y²·s] (4 instances), clamped to −12…12 (λmin ≤ 0 on −12) |
 //! | `excitation/{estimator}/relative_standard_error` | log10 of the excitation monitor's relative standard error [%] of the same blocks (the largest of each block's parameters; 4 instances), clamped to −4…3 (3 while the monitor has too little data); absent where the trace has no such column |
 //! | `estimators/active` | per estimator (one instance each), 1 while it is fed (airborne), else 0 |
 //! | `sensors/gyro` | gyro reading x, y, z, then true body rate x, y, z [rad/s] (6 instances) |

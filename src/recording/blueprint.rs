@@ -4,9 +4,10 @@
 //! (`convergence/a{i}`), led by the largest |error| of a1…a7 per law, the only plot with a legend; the time cursor
 //! follows the end of the data, so the 3D view shows where the flight ended), *Parameters* (one plot per parameter
 //! with the truth and every estimate, y range clamped to a band around the truth when it is known: the sign of an
-//! error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block of P and the relative standard error of each block on a log
-//! scale; when each estimator was fed), *Sensors* (gyro against true rates, accelerometer against true specific
-//! force) and *Inputs* (commanded against applied U1…U4, motor speeds, true velocity).
+//! error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block of P and the
+//! relative standard error of each block, both on a log scale; when each estimator was fed), *Sensors* (gyro
+//! against true rates, accelerometer against true specific force) and *Inputs* (commanded against applied
+//! U1…U4, motor speeds, true velocity).
 //!
 //! Every law keeps its colour in every plot, so the per-parameter plots carry no legend (it would cover a third
 //! of their curves); the legend of the overview's first plot names the colours. The other plots of several lines
@@ -185,7 +186,7 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     let blocks = block_colours();
     let mut excitation: Vec<ContainerLike> = Vec::new();
     for &name in estimators {
-        let lambda = TimeSeriesView::new(format!("λmin of P, {name}: {blocks}"))
+        let lambda = TimeSeriesView::new(format!("λmin of P [log10 of Y²·s], {name}: {blocks}"))
             .with_contents([paths::include(&paths::lambda_min(name))]);
         excitation.push(props.time_series(lambda, None, None));
         let rse = TimeSeriesView::new(format!("Rel. std. error [log10 %], {name}: {blocks}"))

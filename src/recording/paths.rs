@@ -13,6 +13,11 @@ pub(super) const LOG_ERROR_FLOOR: f64 = -4.0;
 /// Greatest value of a `convergence` series: 3, i.e. 1000 % (a diverged estimate would be +∞).
 pub(super) const LOG_ERROR_CEILING: f64 = 3.0;
 
+/// Range of an `excitation/{estimator}/lambda_min` series: log10 of λmin of P [unit of Y²·s], −12…12 (λmin ≤ 0,
+/// before any data, sits on the floor). λmin's unit and size differ from block to block and vehicle to vehicle;
+/// a linear plot showed the largest block only.
+pub(super) const LOG_LAMBDA_MIN_RANGE: [f64; 2] = [-12.0, 12.0];
+
 /// Name reserved for the true parameter's line in [`param`] (an estimator may not take it).
 pub(super) const TRUTH: &str = "truth";
 
@@ -78,7 +83,8 @@ pub(super) fn summary() -> EntityPath {
     path(["summary"])
 }
 
-/// `excitation/{estimator}/lambda_min`: λmin of each block of P, one instance per block of [`crate::labels::BLOCK_LABELS`].
+/// `excitation/{estimator}/lambda_min`: log10 of λmin of each block of P, within [`LOG_LAMBDA_MIN_RANGE`], one
+/// instance per block of [`crate::labels::BLOCK_LABELS`].
 pub(super) fn lambda_min(estimator: &str) -> EntityPath {
     path(["excitation", estimator, "lambda_min"])
 }

@@ -91,8 +91,9 @@ enum Source {
     LogError(usize, usize),
     /// The largest [`Source::LogError`] of (estimator) over a1…a7.
     WorstLogError(usize),
-    /// λmin of (estimator, block).
-    LambdaMin(usize, usize),
+    /// log10 of λmin of P [unit of Y²·s] of (estimator, block), within [`paths::LOG_LAMBDA_MIN_RANGE`] (λmin ≤ 0
+    /// on the floor).
+    LogLambdaMin(usize, usize),
     /// log10 of the relative standard error [%] of (estimator, block): the largest of the block's parameters (the
     /// block is excited when it is within the threshold), within [`paths::LOG_ERROR_FLOOR`]…
     /// [`paths::LOG_ERROR_CEILING`] (infinite, before the monitor has enough data, sits on the ceiling).
@@ -197,7 +198,14 @@ impl Source {
                     (0..PARAMETER_COUNT).map(|i| log_error_percent(i, x[i], t[i])).fold(f64::NEG_INFINITY, nan_max)
                 })
                 .collect(),
-            Source::LambdaMin(e, b) => column(&est(e).lambda_min_blocks[r], b),
+            Source::LogLambdaMin(e, b) => {
+                let [floor, ceiling] = paths::LOG_LAMBDA_MIN_RANGE;
+                let log = |l: f64| if l > 0.0 { l.log10().clamp(floor, ceiling) } else { floor };
+                column(&est(e).lambda_min_blocks[r], b)
+                    .into_iter()
+                    .map(|l| if l.is_nan() { l } else { log(l) })
+                    .collect()
+            }
             Source::LogRelativeStandardError(e, b) => {
                 // An empty column (a trace from a source that does not trace it) has no values.
                 let Some(rse) = est(e).relative_standard_error.get(r) else { return vec![f64::NAN; rows.len()] };
@@ -284,7 +292,7 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
             BLOCK_LABELS
                 .iter()
                 .enumerate()
-                .map(|(b, block)| (format!("λmin {block}"), PALETTE[b % PALETTE.len()], Source::LambdaMin(e, b))),
+                .map(|(b, block)| (format!("λmin {block}"), PALETTE[b % PALETTE.len()], Source::LogLambdaMin(e, b))),
         ));
         all.push(Series::new(
             paths::relative_standard_error(name),

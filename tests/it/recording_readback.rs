@@ -209,6 +209,11 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
         assert_eq!(rows.get(&entity), Some(&SAMPLES), "{entity}");
         assert_eq!(instances(&back.recording, &entity, scalars), [4], "{entity}: one line per block");
     }
+    // λmin (i · 1e-3 at sample i) on a log scale: 0 on the floor, 0.1 at sample 100 is −1, 0.499 at the last.
+    let lambda = scalar_values(&back.recording, "/excitation/adaptive/lambda_min");
+    assert_eq!(lambda[..4], [-12.0; 4]);
+    assert!(lambda[4 * 100..][..4].iter().all(|&l| (l + 1.0).abs() < 1e-12), "{:?}", &lambda[400..404]);
+    assert!((lambda[4 * SAMPLES - 1] - 0.499_f64.log10()).abs() < 1e-12);
     assert_eq!(rows.get("/estimators/active"), Some(&SAMPLES));
     assert_eq!(strings(&back.recording, "/estimators/active", "SeriesLines:names"), ["adaptive", "rls"]);
     // The relative standard error per block (the largest of its parameters'), log10 %; infinite on the ceiling (3).
