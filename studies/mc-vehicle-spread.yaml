@@ -28,7 +28,7 @@ monte_carlo:
     vehicle.inertia_kg_m2[1]: {uniform: [0.0231, 0.0429]}
     vehicle.inertia_kg_m2[2]: {uniform: [0.045, 0.061]}
   # Measured (64 runs): 62 complete, 2 invalid draws; a1 exact in 97 % of runs for both laws; rls a2 within
-  # 3.3 % in every valid run (commanded vs applied inputs: the 15 ms motor lag), the paper's Γ = 10 leaves a2
+  # 2.9 % in every valid run (commanded vs applied inputs: the 15 ms motor lag), the paper's Γ = 10 leaves a2
   # 37–53 % off after 12 s.
   expect:
     - {kind: max_failure_share, max_share: 0.1}

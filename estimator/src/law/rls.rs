@@ -27,6 +27,14 @@
 //! forgotten) would build up in one memory: no direction may hold less than 1/G of what the flight's average
 //! excitation gives it. `max_covariance` (absolute, parameter²) is kept for comparison; both may be set.
 //!
+//! Bounds: the recursion runs on the unconstrained estimate, and the law reports each block's point of the box
+//! nearest to it in the metric of R ([`Bounds::nearest_in_metric`]) — the constrained least-squares solution.
+//! Clamping the recursion's own state instead (as the gradient laws do, where it is the Γ⁻¹-weighted projection)
+//! breaks the recursion's exactness: the clamp's correction is carried forward as an error that only forgetting
+//! removes, while the block's other parameter keeps the value the clamped one's excess gave it. Measured on
+//! aero-bias with the rate-damping terms: the exact start put a3 far outside [−1, 1], and the clamped recursion
+//! left a2 at 3 059 one second later and still 36 % off at 30 s; docs/scenarios.md has the figures.
+//!
 //! This law has no P; the excitation monitor runs on its own P.
 
 use super::{EstimationLaw, LawSetup, TimeStep, thrust_part};
@@ -169,7 +177,8 @@ pub struct RlsLaw {
     forgetting: Forgetting,
     thrust: RlsBlock<1>,
     rotational: [RlsBlock<2>; 3],
-    z: Parameters,
+    /// The recursion's estimate, never bounded; [`EstimationLaw::estimate`] brings it into the bounds.
+    free: Parameters,
     bounds: Bounds,
 }
 
@@ -200,7 +209,7 @@ impl RlsLaw {
             forgetting,
             thrust: RlsBlock::new(config),
             rotational: [RlsBlock::new(config); 3],
-            z: setup.initial_estimate,
+            free: setup.initial_estimate,
             bounds: setup.bounds,
         })
     }
@@ -209,20 +218,28 @@ impl RlsLaw {
 impl EstimationLaw for RlsLaw {
     fn update(&mut self, regression: &Regression, dt: TimeStep) {
         let (lambda, _) = self.forgetting.coefficients(dt);
-        let mut z0 = thrust_part(&self.z);
+        let mut z0 = thrust_part(&self.free);
         self.thrust.update(&mut z0, &regression.thrust_stats(), &regression.thrust_rows(), lambda, &self.config);
-        self.z[0] = z0[0];
+        self.free[0] = z0[0];
         for (j, block) in self.rotational.iter_mut().enumerate() {
-            let mut zj = rotational_part(&self.z, j);
+            let mut zj = rotational_part(&self.free, j);
             let row = [(regression.rotational_regressor[j], regression.rotational_target[j])];
             block.update(&mut zj, &regression.rotational_stats(j), &row, lambda, &self.config);
-            self.z.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj);
+            self.free.fixed_rows_mut::<2>(rotational_offset(j)).copy_from(&zj);
         }
-        self.bounds.project(&mut self.z);
     }
 
+    /// The recursion's estimate brought into the bounds: the thrust block clamped (one parameter: the nearest
+    /// point in any metric), each rotational block at its nearest point in the metric of its R.
     fn estimate(&self) -> Parameters {
-        self.z
+        let mut z = self.free;
+        self.bounds.project(&mut z);
+        for (j, block) in self.rotational.iter().enumerate() {
+            let o = rotational_offset(j);
+            let bounded = self.bounds.nearest_in_metric(o, &rotational_part(&self.free, j), &block.information);
+            z.fixed_rows_mut::<2>(o).copy_from(&bounded);
+        }
+        z
     }
 
     fn covariance(&self) -> Option<SMatrix<f64, PARAMETER_COUNT, PARAMETER_COUNT>> {

@@ -173,6 +173,40 @@ fn rls_without_forgetting_equals_batch_least_squares() {
     assert!(prior_err < 1e-6, "large-prior RLS vs batch: {prior_err:e}");
 }
 
+/// With a bound active, RLS reports the constrained least-squares solution of all the data: the unconstrained
+/// solution moved, in the block's information metric, onto the bound. Clamping the recursion's own state (as it
+/// did before) carries each step's clamp forward as an error and leaves the block's other parameter where the
+/// clamped one's excess put it.
+#[test]
+fn rls_with_an_active_bound_reports_the_constrained_least_squares_solution() {
+    let truth = table1();
+    let mut samples = discrete(&truth, 0.001, 6000, &RICH, History::Moving);
+    for (i, s) in samples.iter_mut().enumerate() {
+        let t = i as f64;
+        s.inputs.u2_n += 0.01 + 0.02 * (0.91 * t).cos(); // The LS solution is not the truth.
+    }
+    let exact = RlsConfig { forgetting_per_s: 0.0, max_relative_covariance: None, ..RlsConfig::default() };
+    let free = EstimatorConfig { law: LawConfig::Rls(exact), ..Default::default() };
+    let mut bounds = [ParameterBounds::default(); 7];
+    bounds[2] = ParameterBounds { lower: Some(-0.5), upper: Some(0.5) }; // a3 = −0.848 lies outside
+    let bounded = EstimatorConfig { bounds, ..free };
+    let (free, bounded) = (run(&free, &samples, |_, _| {}), run(&bounded, &samples, |_, _| {}));
+    let (z, x) = (free.estimate(), bounded.estimate());
+    assert!(z[2] < -0.6, "the unconstrained a3 should lie well outside: {}", z[2]);
+    // The constrained solution with a3 on its bound: a2 = ẑ2 − (R₂₃/R₂₂)(−0.5 − ẑ3), R = C⁻¹ of the roll block.
+    let c = free.covariance().expect("rls");
+    let r = c.fixed_view::<2, 2>(1, 1).into_owned().try_inverse().expect("excited");
+    let a2 = z[1] - r[(0, 1)] / r[(0, 0)] * (-0.5 - z[2]);
+    assert_eq!(x[2], -0.5);
+    // Round-off of 6000 rank-one updates, as in `rls_without_forgetting_equals_batch_least_squares`.
+    assert!((x[1] - a2).abs() < 1e-9 * a2.abs(), "a2 = {} against the constrained solution {a2}", x[1]);
+    assert!((a2 - z[1]).abs() > 1e-4 * a2.abs(), "the bound should move a2: {a2} against {}", z[1]);
+    // The other blocks are untouched by the bound.
+    for i in [0, 3, 4, 5, 6] {
+        assert!((x[i] - z[i]).abs() <= 1e-12 * z[i].abs().max(1.0), "a{}: {} against {}", i + 1, x[i], z[i]);
+    }
+}
+
 #[test]
 fn rls_covariance_stays_bounded_without_excitation() {
     let truth = table1();
