@@ -6,7 +6,7 @@
 use crate::common::{History, NO_YAW, RICH, discrete, max_relative_error, run, table1};
 use quadest_estimator::{
     BatchLsConfig, BlockId, ConfigError, DremConfig, EstimationLaw, Estimator, EstimatorConfig, FiniteTimeConfig, Gain,
-    LawConfig, LawKind, ParameterBounds, RlsConfig,
+    LawConfig, LawKind, ParameterBounds, RlsConfig, Sample,
 };
 
 #[test]
@@ -122,12 +122,10 @@ fn drem_errors_are_monotone_non_increasing() {
     }
 }
 
-#[test]
-fn rls_without_forgetting_equals_batch_least_squares() {
-    let truth = table1();
-    // Perturb the data so that the least-squares solution is not the truth itself (otherwise both would trivially
-    // agree at the truth): the inputs the estimator sees carry a deterministic error.
-    let mut samples = discrete(&truth, 0.001, 6000, &RICH, History::Moving);
+/// Table 1's vehicle on the rich profile (6 s at 1 kHz) with a deterministic error in the inputs the estimator
+/// sees, so that the least-squares solution is not the truth itself (at the truth every law would trivially agree).
+fn perturbed_samples() -> Vec<Sample> {
+    let mut samples = discrete(&table1(), 0.001, 6000, &RICH, History::Moving);
     for (i, s) in samples.iter_mut().enumerate() {
         let t = i as f64;
         s.inputs.u1_n *= 1.02 + 0.05 * (0.37 * t).sin();
@@ -135,6 +133,13 @@ fn rls_without_forgetting_equals_batch_least_squares() {
         s.inputs.u3_n += 0.02 * (1.33 * t).sin();
         s.inputs.u4_n_m += 0.005 * (0.29 * t).sin();
     }
+    samples
+}
+
+#[test]
+fn rls_without_forgetting_equals_batch_least_squares() {
+    let truth = table1();
+    let samples = perturbed_samples();
     let exact = RlsConfig {
         forgetting_per_s: 0.0,
         max_relative_covariance: None,
@@ -179,12 +184,7 @@ fn rls_without_forgetting_equals_batch_least_squares() {
 /// clamped one's excess put it.
 #[test]
 fn rls_with_an_active_bound_reports_the_constrained_least_squares_solution() {
-    let truth = table1();
-    let mut samples = discrete(&truth, 0.001, 6000, &RICH, History::Moving);
-    for (i, s) in samples.iter_mut().enumerate() {
-        let t = i as f64;
-        s.inputs.u2_n += 0.01 + 0.02 * (0.91 * t).cos(); // The LS solution is not the truth.
-    }
+    let samples = perturbed_samples();
     let exact = RlsConfig { forgetting_per_s: 0.0, max_relative_covariance: None, ..RlsConfig::default() };
     let free = EstimatorConfig { law: LawConfig::Rls(exact), ..Default::default() };
     let mut bounds = [ParameterBounds::default(); 7];
