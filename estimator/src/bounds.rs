@@ -4,9 +4,9 @@
 //! onto the box, so the Lyapunov argument of Theorem 1 survives it (V = ½Z̃ᵀΓ⁻¹Z̃ does not grow when the true Z
 //! lies in the box). Typical use: `a1 ≥ 0` so a physically impossible negative 1/m cannot appear.
 //!
-//! Recursive least squares has the full information matrix R of a block instead of a diagonal gain: its bounded
-//! estimate is the point of the box nearest in the metric of R ([`Bounds::nearest_in_metric`]), the constrained
-//! least-squares solution.
+//! The least-squares laws (RLS, batch LS) have the full information matrix R of a block instead of a diagonal
+//! gain: their bounded estimate is the point of the box nearest in the metric of R ([`Bounds::nearest_in_metric`]),
+//! the constrained least-squares solution. IV clamps: its instrument matrix is not symmetric and defines no metric.
 
 use crate::error::ConfigError;
 use crate::{PARAMETER_COUNT, PARAMETER_NAMES, Parameters};

@@ -7,8 +7,10 @@
 //! [`batch_least_squares`] solves it offline over a slice of regressions; [`BatchLsLaw`] runs it incrementally,
 //! accumulating ΣYᵀY and ΣYᵀX without forgetting and solving each block as soon as (and as long as) its
 //! information is well conditioned (det/Π of the diagonal ≥ `min_conditioning`, a measure that does not depend on
-//! the columns' units); until then the block keeps its initial estimate. Every sample has unit weight (unlike the P of eq. 7, which weights by dt), so the solution equals
-//! RLS with λ = 1.
+//! the columns' units); until then the block keeps its initial estimate. With bounds, each block reports its point
+//! of the box nearest to the solution in the metric of ΣYᵀY ([`Bounds::nearest_in_metric`]): the bounded
+//! least-squares solution. Every sample has unit weight (unlike the P of eq. 7, which weights by dt), so the
+//! solution equals RLS with λ = 1.
 
 use super::{EstimationLaw, LawSetup, TimeStep};
 use crate::bounds::Bounds;
@@ -107,12 +109,21 @@ impl BatchLsLaw {
 impl EstimationLaw for BatchLsLaw {
     fn update(&mut self, regression: &Regression, _dt: TimeStep) {
         self.info.accumulate(regression, 1.0, 1.0);
-        for (i, v) in solve_all(&self.info, self.ratio).into_iter().enumerate() {
+        let free = solve_all(&self.info, self.ratio);
+        for (i, v) in free.into_iter().enumerate() {
             if let Some(v) = v {
                 self.z[i] = v;
             }
         }
+        let unconstrained = self.z;
         self.bounds.project(&mut self.z);
+        for (j, block) in self.info.rotational.iter().enumerate() {
+            let o = rotational_offset(j);
+            if free[o].is_some() {
+                let z = unconstrained.fixed_rows::<2>(o).into_owned();
+                self.z.fixed_rows_mut::<2>(o).copy_from(&self.bounds.nearest_in_metric(o, &z, &block.p));
+            }
+        }
     }
 
     fn estimate(&self) -> Parameters {

@@ -205,6 +205,10 @@ fn rls_with_an_active_bound_reports_the_constrained_least_squares_solution() {
     for i in [0, 3, 4, 5, 6] {
         assert!((x[i] - z[i]).abs() <= 1e-12 * z[i].abs().max(1.0), "a{}: {} against {}", i + 1, x[i], z[i]);
     }
+    // Batch least squares with the same bound reports the same bounded solution.
+    let batch = EstimatorConfig { law: LawConfig::BatchLs(BatchLsConfig::default()), bounds, ..Default::default() };
+    let b = run(&batch, &samples, |_, _| {}).estimate();
+    assert!(max_relative_error(&b, &x) < 1e-9, "batch LS {b:?} against RLS {x:?}");
 }
 
 #[test]
