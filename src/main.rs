@@ -165,6 +165,24 @@ enum Command {
     },
 }
 
+/// `quadest import px4 --gyro`: [`quadest::import::px4::GyroTopic`].
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum GyroArg {
+    Auto,
+    VehicleAngularVelocity,
+    SensorCombined,
+}
+
+impl From<GyroArg> for quadest::import::px4::GyroTopic {
+    fn from(arg: GyroArg) -> Self {
+        match arg {
+            GyroArg::Auto => Self::Auto,
+            GyroArg::VehicleAngularVelocity => Self::VehicleAngularVelocity,
+            GyroArg::SensorCombined => Self::SensorCombined,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum ImportFormat {
     /// PX4 ULog (.ulg).
@@ -177,6 +195,11 @@ enum ImportFormat {
         /// Flight-log CSV to write.
         #[arg(long)]
         out: PathBuf,
+        /// Topic of the body rates: `auto` (`vehicle_angular_velocity` if logged, else `sensor_combined`),
+        /// `vehicle-angular-velocity` (PX4's filtered rate, whose filter delay the regressor does not model) or
+        /// `sensor-combined` (the gyro before PX4's rate filters).
+        #[arg(long, value_enum, default_value_t = GyroArg::Auto)]
+        gyro: GyroArg,
     },
     /// Crazyflie microSD binary log (format version 2).
     Crazyflie {
@@ -311,13 +334,13 @@ fn cmd_import(format: ImportFormat) -> Result<u8> {
             emit(&format!("{}\n", serde_json::to_string_pretty(&schema)?))?;
             return Ok(EXIT_OK);
         }
-        ImportFormat::Px4 { log, vehicle, out }
+        ImportFormat::Px4 { log, vehicle, out, .. }
         | ImportFormat::Crazyflie { log, vehicle, out }
         | ImportFormat::Csv { log, vehicle, out, .. } => (log, vehicle, out),
     };
     let vehicle = VehicleFile::from_file(vehicle_path).map_err(|e| invalid(&e))?;
     let imported = match &format {
-        ImportFormat::Px4 { .. } => import::px4::import(log, &vehicle),
+        ImportFormat::Px4 { gyro, .. } => import::px4::import_with(log, &vehicle, (*gyro).into()),
         ImportFormat::Crazyflie { .. } => import::crazyflie::import(log, &vehicle),
         ImportFormat::Csv { mapping, .. } => import::mapped_csv::import(log, mapping, &vehicle),
         ImportFormat::VehicleSchema | ImportFormat::MappingSchema => return Ok(EXIT_OK),

@@ -1,7 +1,10 @@
 //! PX4 ULog files, read with PX4's own parser, the `px4-ulog` crate (`docs/real-flights.md` § PX4).
 //!
 //! Topics (instance 0; times from each message's `timestamp` [µs], the gyro's `timestamp_sample` when present):
-//! - body rates: `vehicle_angular_velocity.xyz[0..2]`, else `sensor_combined.gyro_rad[0..2]` [rad/s, FRD];
+//! - body rates: `vehicle_angular_velocity.xyz[0..2]`, else `sensor_combined.gyro_rad[0..2]` [rad/s, FRD], or the
+//!   one [`GyroTopic`] names. They differ: `vehicle_angular_velocity` is PX4's bias-corrected rate after its
+//!   low-pass (`IMU_GYRO_CUTOFF`, and the notch filters), whose delay the regressor does not model;
+//!   `sensor_combined.gyro_rad` is the gyro before those filters;
 //! - attitude: `vehicle_attitude.q[0..3]` (w, x, y, z; Hamilton; rotates FRD body vectors into NED), optional;
 //! - velocity: `vehicle_local_position.vx/vy/vz` [m/s, NED], optional;
 //! - accelerometer: `sensor_combined.accelerometer_m_s2[0..2]` [m/s², FRD, −g on z at rest], optional;
@@ -18,6 +21,13 @@ use px4_ulog::stream_parser::LogParser;
 
 use super::{Channels, ImportError, Imported, Series, assemble, frd_to_flu, ned_frd_to_enu_flu, ned_to_enu};
 use crate::vehicle_file::{RotorModelSpec, VehicleFile};
+
+/// The import's note on body rates from `vehicle_angular_velocity`.
+const GYRO_FILTERED_NOTE: &str = "body rates from `vehicle_angular_velocity`: PX4's filtered rate (IMU_GYRO_CUTOFF \
+     low-pass and notches, whose delay the regressor does not model; `quadest import px4 --gyro sensor-combined` \
+     takes the gyro before them)";
+/// The import's note on body rates from `sensor_combined`.
+const GYRO_RAW_NOTE: &str = "body rates from `sensor_combined.gyro_rad`: the gyro before PX4's rate filters";
 
 /// The first 7 bytes of every ULog file.
 const ULOG_MAGIC: [u8; 7] = [0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35];
@@ -151,13 +161,34 @@ impl Log<'_> {
     }
 }
 
-/// Imports a PX4 ULog with `vehicle`'s rotor model (see the module documentation).
+/// Which topic gives the body rates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GyroTopic {
+    /// `vehicle_angular_velocity` when the log has it, else `sensor_combined` (default).
+    #[default]
+    Auto,
+    /// `vehicle_angular_velocity.xyz`: PX4's filtered, bias-corrected body rate (the controller's input).
+    VehicleAngularVelocity,
+    /// `sensor_combined.gyro_rad`: the gyro before PX4's rate filters.
+    SensorCombined,
+}
+
+/// Imports a PX4 ULog with `vehicle`'s rotor model (see the module documentation), the body rates from
+/// [`GyroTopic::Auto`].
+///
+/// # Errors
+/// As [`import_with`].
+pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported, ImportError> {
+    import_with(path, vehicle, GyroTopic::Auto)
+}
+
+/// Imports a PX4 ULog with `vehicle`'s rotor model, the body rates from `gyro`.
 ///
 /// # Errors
 /// [`ImportError::Corrupt`] for a file without the ULog magic or version, or one the parser refuses, truncated or with a malformed record
 /// (naming the byte offset of the record at fault and the parser's reason); [`ImportError::Missing`] naming a missing topic or field; as
 /// [`assemble`].
-pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported, ImportError> {
+pub fn import_with(path: &std::path::Path, vehicle: &VehicleFile, gyro: GyroTopic) -> Result<Imported, ImportError> {
     let shown = path.display().to_string();
     let bytes = std::fs::metadata(path).map_err(|source| ImportError::Read { path: shown.clone(), source })?.len();
     if bytes > super::MAX_INPUT_BYTES {
@@ -233,17 +264,23 @@ pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported,
     }
     let log = Log { path: &shown, messages: &parsed.messages };
 
-    let gyro = match log.vector3(
-        "vehicle_angular_velocity",
-        ["xyz[0]", "xyz[1]", "xyz[2]"],
-        "timestamp_sample",
-        frd_to_flu,
-    )? {
-        Some(s) => s,
-        None => log
-            .vector3("sensor_combined", ["gyro_rad[0]", "gyro_rad[1]", "gyro_rad[2]"], "timestamp", frd_to_flu)?
-            .ok_or_else(|| log.missing("topic `vehicle_angular_velocity` or `sensor_combined`".into(), "body rates"))?,
+    let filtered =
+        || log.vector3("vehicle_angular_velocity", ["xyz[0]", "xyz[1]", "xyz[2]"], "timestamp_sample", frd_to_flu);
+    let raw = || log.vector3("sensor_combined", ["gyro_rad[0]", "gyro_rad[1]", "gyro_rad[2]"], "timestamp", frd_to_flu);
+    let (rates, gyro_note) = match gyro {
+        GyroTopic::Auto => match filtered()? {
+            Some(s) => (Some(s), GYRO_FILTERED_NOTE),
+            None => (raw()?, GYRO_RAW_NOTE),
+        },
+        GyroTopic::VehicleAngularVelocity => (filtered()?, GYRO_FILTERED_NOTE),
+        GyroTopic::SensorCombined => (raw()?, GYRO_RAW_NOTE),
     };
+    let wanted = match gyro {
+        GyroTopic::Auto => "topic `vehicle_angular_velocity` or `sensor_combined`",
+        GyroTopic::VehicleAngularVelocity => "topic `vehicle_angular_velocity` (asked for by the gyro choice)",
+        GyroTopic::SensorCombined => "topic `sensor_combined` (asked for by the gyro choice)",
+    };
+    let rates = rates.ok_or_else(|| log.missing(wanted.into(), "body rates"))?;
     let attitude = log
         .fields("vehicle_attitude", &["q[0]", "q[1]", "q[2]", "q[3]"].map(String::from), "timestamp")?
         .map(|(t, v)| {
@@ -284,7 +321,7 @@ pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported,
         .fields("battery_status", &["voltage_v".to_owned()], "timestamp")?
         .map(|(t, v)| Series::from_pairs("battery_status.voltage_v", t.into_iter().zip(v[0].iter().copied())));
     let channels = Channels {
-        gyro_rad_s: gyro,
+        gyro_rad_s: rates,
         world_from_body: attitude,
         velocity_world_m_s: velocity,
         specific_force_body_m_s2: accel,
@@ -293,5 +330,6 @@ pub fn import(path: &std::path::Path, vehicle: &VehicleFile) -> Result<Imported,
     };
     let mut imported = assemble(&shown, &channels, vehicle)?;
     imported.notes.insert(0, "PX4 ULog: body FRD → FLU, world NED → ENU, attitude q_NED_FRD → q_ENU_FLU".into());
+    imported.notes.insert(1, gyro_note.into());
     Ok(imported)
 }

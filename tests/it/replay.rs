@@ -855,8 +855,13 @@ fn px4_fixture(file: &str) -> PathBuf {
 }
 
 fn import_px4(test: &str, log: &Path, vehicle: &Path) -> (Output, PathBuf) {
+    import_px4_with(test, log, vehicle, &[])
+}
+
+/// [`import_px4`] with more arguments.
+fn import_px4_with(test: &str, log: &Path, vehicle: &Path, more: &[&str]) -> (Output, PathBuf) {
     let out = temp_dir(test).join("flight.csv");
-    let o = quadest(&[
+    let mut args = vec![
         "import",
         "px4",
         log.to_str().unwrap(),
@@ -864,8 +869,9 @@ fn import_px4(test: &str, log: &Path, vehicle: &Path) -> (Output, PathBuf) {
         vehicle.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
-    (o, out)
+    ];
+    args.extend_from_slice(more);
+    (quadest(&args), out)
 }
 
 /// Pearson correlation of two equally long series.
@@ -948,6 +954,58 @@ fn the_px4_sitl_ulog_imports_with_physically_sane_channels_and_replays() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(text(&o.stdout).contains("1551 samples"), "{}", text(&o.stdout));
+}
+
+/// `--gyro` chooses the body rates' topic: on the SITL flight `sensor_combined` holds the gyro at 250 Hz (7751
+/// samples) where `vehicle_angular_velocity` was logged at 50 Hz; both are the same rotation in the same frame (their
+/// roll and pitch integrals over 0.5 s correlate above 0.9); a topic the log lacks is refused by name, and nothing is
+/// written.
+#[test]
+fn the_px4_body_rates_topic_can_be_chosen() {
+    let (log, vehicle) = (px4_fixture("sitl-jmavsim-iris-takeoff-rtl.ulg"), px4_fixture("vehicle.yaml"));
+    let (o, filtered) = import_px4_with("px4-gyro-auto", &log, &vehicle, &["--gyro", "vehicle-angular-velocity"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("body rates from `vehicle_angular_velocity`"), "{}", text(&o.stdout));
+    let (o, raw) = import_px4_with("px4-gyro-raw", &log, &vehicle, &["--gyro", "sensor-combined"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("7751 samples on the gyro clock (sensor_combined"), "{stdout}");
+    assert!(stdout.contains("body rates from `sensor_combined.gyro_rad`"), "{stdout}");
+
+    let read = |p: &Path| flightlog::read_csv(p, &ReadOptions::default()).unwrap().records;
+    let (filtered, raw) = (read(&filtered), read(&raw));
+    // ∫ rate dt over 0.5 s windows, per axis (trapezoid over the samples inside).
+    let integrals = |r: &[quadest::flightlog::LogRecord], k: usize| -> Vec<f64> {
+        let t0 = r[0].time_s.max(filtered[0].time_s);
+        (0..50)
+            .map(|w| {
+                let (a, b) = (t0 + 0.5 * w as f64, t0 + 0.5 * (w + 1) as f64);
+                r.windows(2)
+                    .filter(|p| p[0].time_s >= a && p[1].time_s <= b)
+                    .map(|p| 0.5 * (p[0].body_rates_rad_s[k] + p[1].body_rates_rad_s[k]) * (p[1].time_s - p[0].time_s))
+                    .sum()
+            })
+            .collect()
+    };
+    // Roll and pitch (the flight's motion); the yaw rate stays near its noise (0.76 here).
+    for k in 0..2 {
+        let c = correlation(&integrals(&filtered, k), &integrals(&raw, k));
+        assert!(c > 0.9, "axis {k}: the two topics' rotations over 0.5 s correlate at {c}");
+    }
+
+    let (o, out) = import_px4_with(
+        "px4-gyro-missing",
+        &px4_fixture("fmuv4pro-bench-disarmed.ulg"),
+        &vehicle,
+        &["--gyro", "vehicle-angular-velocity"],
+    );
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("fmuv4pro-bench-disarmed.ulg") && stderr.contains("topic `vehicle_angular_velocity`"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
 }
 
 /// pyulog's older real-hardware log (Pixracer-class FMUv4-PRO, generic quad X airframe 4001, disarmed on a bench,
