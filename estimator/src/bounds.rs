@@ -116,8 +116,11 @@ impl Bounds {
     pub fn nearest_in_metric(&self, offset: usize, z: &SVector<f64, 2>, r: &SMatrix<f64, 2, 2>) -> SVector<f64, 2> {
         let (lo, hi) = ([self.lower[offset], self.lower[offset + 1]], [self.upper[offset], self.upper[offset + 1]]);
         let clamped = SVector::<f64, 2>::new(z[0].clamp(lo[0], hi[0]), z[1].clamp(lo[1], hi[1]));
+        if clamped == *z {
+            return clamped;
+        }
         let positive_definite = r[(0, 0)] > 0.0 && r[(1, 1)] > 0.0 && r.determinant() > 0.0;
-        if clamped == *z || !positive_definite || !r.iter().all(|v| v.is_finite()) {
+        if !positive_definite || !r.iter().all(|v| v.is_finite()) {
             return clamped;
         }
         // z lies outside, so the convex cost's minimum over the box is on its boundary: on one of the (up to

@@ -117,6 +117,9 @@ impl EstimationLaw for BatchLsLaw {
         }
         let unconstrained = self.z;
         self.bounds.project(&mut self.z);
+        if self.z == unconstrained {
+            return; // No bound is active (the common case).
+        }
         for (j, block) in self.info.rotational.iter().enumerate() {
             let o = rotational_offset(j);
             if free[o].is_some() {

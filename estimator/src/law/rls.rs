@@ -234,6 +234,9 @@ impl EstimationLaw for RlsLaw {
     fn estimate(&self) -> Parameters {
         let mut z = self.free;
         self.bounds.project(&mut z);
+        if z == self.free {
+            return z; // No bound is active (the common case).
+        }
         for (j, block) in self.rotational.iter().enumerate() {
             let o = rotational_offset(j);
             let bounded = self.bounds.nearest_in_metric(o, &rotational_part(&self.free, j), &block.information);
