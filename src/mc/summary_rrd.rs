@@ -4,12 +4,13 @@
 //! | path | what |
 //! |---|---|
 //! | `mc/error/a{i}/{estimator}` | p5, median and p95 over the runs of log10 \|error\| [%] (0 is 1 %, floored at −4) at each curve time of `curves.csv`, on `sim_time` (3 instances) |
+//! | `mc/error/a{i}/{estimator}/band` | the p5–p95 band shaded: evenly spaced faint lines from p5 to p95 (rerun draws no filled area) |
 //! | `mc/final_error/a{i}/{estimator}` | bar chart: runs per bin of log10 final \|error\| [%] ([`BIN_WIDTH_DECADES`] wide from [`BINS_FROM_LOG10_PERCENT`]; values beyond either end counted in the end bins) |
 //! | `mc/varied/{field}` | scatter of the final \|error\| of a1…a7 of the worst estimator against one varied field, drawn as a chart with axes and tick labels in a 2D view |
 //! | `mc/summary` | markdown: outcome counts, the study's expectations with PASS/FAIL, final-error quantiles per estimator |
 //!
 //! Tabs: *Error over time* (the summary beside one plot per parameter: every estimator's median thick and its
-//! p5–p95 band as two thin lines in the estimator's colour), *Final error* (one bar chart per parameter, the
+//! p5–p95 band shaded in the estimator's colour between thin p5 and p95 lines), *Final error* (one bar chart per parameter, the
 //! estimators' bars side by side in each bin) and *Varied vs error* (one scatter per varied field). The worst
 //! estimator is the one with the greatest median over runs of its largest final |error| of a1…a7.
 
@@ -200,12 +201,52 @@ fn send_envelopes(rec: &RecordingStream, study: &Study<'_>) -> Result<(), Box<dy
             if times.is_empty() {
                 continue;
             }
-            let lengths = std::iter::repeat_n(3, times.len());
+            let rows = times.len();
+            let band = band_lines(&values);
+            let lines = band.len() / rows;
+            let [r, g, b, _] = color.to_array();
+            rec.log_static(
+                format!("{entity}/band"),
+                &SeriesLines::new()
+                    .with_names(std::iter::repeat_n(format!("{name} p5–p95"), lines))
+                    .with_colors(std::iter::repeat_n(Color::from_unmultiplied_rgba(r, g, b, BAND_ALPHA), lines))
+                    .with_widths(std::iter::repeat_n(BAND_LINE_WIDTH, lines)),
+            )?;
             let timeline = rerun::TimeColumn::new_duration_secs(crate::recording::SIM_TIMELINE, times);
+            rec.send_columns(
+                format!("{entity}/band"),
+                [timeline.clone()],
+                Scalars::new(band).columns(std::iter::repeat_n(lines, rows))?,
+            )?;
+            let lengths = std::iter::repeat_n(3, rows);
             rec.send_columns(entity, [timeline], Scalars::new(values).columns(lengths)?)?;
         }
     }
     Ok(())
+}
+
+/// Spacing of the lines that shade a p5–p95 band, at most [decades of log10 |error| %]: ≈ 4 points at the
+/// screenshots' plot height of ≈ 36 points per decade, under [`BAND_LINE_WIDTH`], so the lines merge into a band.
+const BAND_SPACING_DECADES: f64 = 0.125;
+/// Most lines in one band: a band over the whole 8-decade error axis needs 64.
+const BAND_MAX_LINES: usize = 64;
+/// Width of a band's shading lines [UI points].
+const BAND_LINE_WIDTH: f32 = 8.0;
+/// Opacity of a band's shading lines (of 255): overlapping bands of two estimators stay readable.
+const BAND_ALPHA: u8 = 25;
+
+/// The lines that shade the band between p5 and p95: rerun 0.36's time series draw lines and points only (no
+/// filled area, rerun-io/rerun#8919), so the band is drawn as evenly spaced lines from p5 to p95 at each time,
+/// as many as its widest point needs at [`BAND_SPACING_DECADES`] (2 to [`BAND_MAX_LINES`]). `envelope` holds
+/// p5, median and p95 per time; the result holds the band's lines per time, row after row.
+fn band_lines(envelope: &[f64]) -> Vec<f64> {
+    let widest = envelope.chunks_exact(3).map(|e| e[2] - e[0]).fold(0.0, f64::max);
+    // `widest` is finite (every envelope value is) and at most 8 decades wide on the floored axis.
+    let lines = ((widest / BAND_SPACING_DECADES).ceil() as usize + 1).clamp(2, BAND_MAX_LINES);
+    envelope
+        .chunks_exact(3)
+        .flat_map(|e| (0..lines).map(move |i| e[0] + (e[2] - e[0]) * i as f64 / (lines - 1) as f64))
+        .collect()
 }
 
 /// Bin index of an error [%] ([`BIN_COUNT`] bins; beyond either end, the end bins).
@@ -345,7 +386,7 @@ fn markdown(study: &Study<'_>, summary: &StudySummary, verdicts: &[Verdict], wor
         .collect();
     let _ = writeln!(
         out,
-        "\nLines and bars: {}; lines thick: median over runs, thin: p5 and p95. Final-error bins are a quarter \
+        "\nLines and bars: {}; lines thick: median over runs, shaded between thin lines: p5 to p95. Final-error bins are a quarter \
          decade wide from 0.001 % to 1000 %; errors beyond either end are counted in the end bins.\n",
         if colours.is_empty() { "none".to_owned() } else { colours.join(", ") }
     );
@@ -390,7 +431,7 @@ fn layout(estimators: &[String], varied: &[String], worst: &str) -> crate::recor
         .iter()
         .map(|param| {
             let view = TimeSeriesView::new(format!("{param} |error| over runs [log10 %]: median, p5–p95"))
-                .with_contents(estimators.iter().map(|name| format!("+ /mc/error/{param}/{name}")));
+                .with_contents(estimators.iter().map(|name| format!("+ /mc/error/{param}/{name}/**")));
             props.time_series(view, Some(LOG_ERROR_RANGE), None)
         })
         .collect();
@@ -447,5 +488,21 @@ mod tests {
         assert_eq!(bin_of(1e20), BIN_COUNT - 1);
         assert_eq!(bin_of(f64::INFINITY), BIN_COUNT - 1);
         assert_eq!(bin_of(1.9), 13); // log10 1.9 = 0.28.
+    }
+
+    #[test]
+    fn a_band_is_shaded_from_p5_to_p95_with_lines_no_further_apart_than_the_spacing() {
+        // Two times: a band 1 decade wide, then one of zero width.
+        let envelope = [-1.0, -0.5, 0.0, 2.0, 2.0, 2.0];
+        let band = band_lines(&envelope);
+        let lines = band.len() / 2;
+        assert_eq!(lines, 9); // ⌈1 / 0.125⌉ + 1
+        let first = &band[..lines];
+        assert_eq!((first[0], first[lines - 1]), (-1.0, 0.0));
+        assert!(first.windows(2).all(|w| w[1] > w[0] && w[1] - w[0] <= BAND_SPACING_DECADES + 1e-12));
+        assert!(band[lines..].iter().all(|&v| v == 2.0));
+        // Never fewer than the two edges, never more than the cap.
+        assert_eq!(band_lines(&[0.0, 0.0, 0.0]).len(), 2);
+        assert_eq!(band_lines(&[-4.0, 0.0, 100.0]).len(), BAND_MAX_LINES);
     }
 }
