@@ -25,7 +25,8 @@
 //! | `excitation/{estimator}/relative_standard_error` | log10 of the excitation monitor's relative standard error [%] of the same blocks (the largest of each block's parameters; 4 instances), clamped to −4…3 (3 while the monitor has too little data); absent where the trace has no such column |
 //! | `estimators/active` | per estimator (one instance each), 1 while it is fed (airborne), else 0 |
 //! | `sensors/gyro` | gyro reading x, y, z, then true body rate x, y, z [rad/s] (6 instances) |
-//! | `sensors/accel` | accelerometer reading x, y, z, then true specific force x, y, z [m/s²] (6 instances) |
+//! | `sensors/accel_xy` | accelerometer reading x, y, then true specific force x, y [m/s²] (4 instances) |
+//! | `sensors/accel_z` | accelerometer reading z, then true specific force z [m/s²] (2 instances) |
 //! | `truth/velocity` | true velocity x, y, z, world frame [m/s] (3 instances) |
 //! | `inputs/U{k}` | commanded (with excitation) and applied input (2 instances) |
 //! | `motors/speed` | rotor speeds 1…4, then the ESC telemetry's 1…4 (NaN without `sensors.rpm`) [rad/s] (8 instances) |

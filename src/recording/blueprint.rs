@@ -6,8 +6,8 @@
 //! with the truth and every estimate, y range clamped to a band around the truth when it is known: the sign of an
 //! error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block of P and the
 //! relative standard error of each block, both on a log scale; when each estimator was fed), *Sensors* (gyro
-//! against true rates, accelerometer against true specific force) and *Inputs* (commanded against applied
-//! U1…U4, motor speeds, true velocity).
+//! against true rates, accelerometer x, y and z apart against true specific force) and *Inputs* (commanded against
+//! applied U1…U4, motor speeds, true velocity).
 //!
 //! Every law keeps its colour in every plot, so the per-parameter plots carry no legend (it would cover a third
 //! of their curves); the legend of the overview's first plot names the colours. The other plots of several lines
@@ -204,11 +204,19 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
             "Gyro x, y, z (red, green, blue) against true body rate (darker) [rad/s]".to_owned(),
             &paths::gyro(),
         ),
-        hidden_legend(
-            &mut props,
-            "Accelerometer x, y, z (red, green, blue) against true specific force (darker) [m/s²]".to_owned(),
-            &paths::accel(),
-        ),
+        Horizontal::new([
+            hidden_legend(
+                &mut props,
+                "Accelerometer x, y (red, green) against true specific force (darker) [m/s²]".to_owned(),
+                &paths::accel_xy(),
+            ),
+            hidden_legend(
+                &mut props,
+                "Accelerometer z (blue) against true specific force (darker) [m/s²]".to_owned(),
+                &paths::accel_z(),
+            ),
+        ])
+        .into(),
     ])
     .with_grid_columns(1);
 

@@ -105,9 +105,15 @@ pub(super) fn gyro() -> EntityPath {
     path(["sensors", "gyro"])
 }
 
-/// `sensors/accel`: the accelerometer reading x, y, z and the true specific force x, y, z (six instances).
-pub(super) fn accel() -> EntityPath {
-    path(["sensors", "accel"])
+/// `sensors/accel_xy`: the accelerometer reading x, y and the true specific force x, y (four instances).
+pub(super) fn accel_xy() -> EntityPath {
+    path(["sensors", "accel_xy"])
+}
+
+/// `sensors/accel_z`: the accelerometer reading z and the true specific force z (two instances): apart from x and
+/// y, whose swings of a few tenths of m/s² a shared axis with z's ≈ 9.8 m/s² would flatten.
+pub(super) fn accel_z() -> EntityPath {
+    path(["sensors", "accel_z"])
 }
 
 /// `truth/velocity`: true velocity, world frame, one instance per axis.

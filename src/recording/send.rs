@@ -230,20 +230,26 @@ impl Source {
 /// parameter, every law's log error of one parameter, the λmin blocks of one estimator, every estimator's activity.
 fn catalog(estimators: &[&str]) -> Vec<Series> {
     let mut all = Vec::new();
-    let measured_and_true =
-        |measured: &str, truth: &str, source: fn(usize) -> Source, true_source: fn(usize) -> Source| {
-            let measured =
-                AXES.iter().enumerate().map(move |(k, axis)| (format!("{measured} {axis}"), AXIS_COLORS[k], source(k)));
-            let truths = AXES
-                .iter()
-                .enumerate()
-                .map(move |(k, axis)| (format!("{truth} {axis}"), TRUE_AXIS_COLORS[k], true_source(k)));
-            measured.chain(truths).collect::<Vec<_>>()
-        };
-    all.push(Series::new(paths::gyro(), measured_and_true("gyro", "true rate", Source::Gyro, Source::RatesTruth)));
+    // The measured axes `axes`, then the same true axes.
+    let measured_and_true = |axes: std::ops::Range<usize>,
+                             measured: &str,
+                             truth: &str,
+                             source: fn(usize) -> Source,
+                             true_source: fn(usize) -> Source| {
+        let measured = axes.clone().map(move |k| (format!("{measured} {}", AXES[k]), AXIS_COLORS[k], source(k)));
+        let truths = axes.map(move |k| (format!("{truth} {}", AXES[k]), TRUE_AXIS_COLORS[k], true_source(k)));
+        measured.chain(truths).collect::<Vec<_>>()
+    };
+    let gyro = measured_and_true(0..3, "gyro", "true rate", Source::Gyro, Source::RatesTruth);
+    all.push(Series::new(paths::gyro(), gyro));
+    let force = "true specific force";
     all.push(Series::new(
-        paths::accel(),
-        measured_and_true("accel", "true specific force", Source::Accel, Source::SpecificForce),
+        paths::accel_xy(),
+        measured_and_true(0..2, "accel", force, Source::Accel, Source::SpecificForce),
+    ));
+    all.push(Series::new(
+        paths::accel_z(),
+        measured_and_true(2..3, "accel", force, Source::Accel, Source::SpecificForce),
     ));
     all.push(Series::new(
         paths::velocity_truth(),

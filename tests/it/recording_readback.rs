@@ -225,7 +225,9 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
     assert!(settled.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-12), "{settled:?}");
     // Measured and true axes share an entity; a row is kept only where all its lines are finite (gyro[0] is NaN).
     assert_eq!(rows.get("/sensors/gyro"), Some(&(SAMPLES - 1)), "gyro");
-    assert_eq!(rows.get("/sensors/accel"), Some(&SAMPLES), "accel");
+    assert_eq!(rows.get("/sensors/accel_xy"), Some(&SAMPLES), "accel x, y");
+    assert_eq!(rows.get("/sensors/accel_z"), Some(&SAMPLES), "accel z");
+    assert_eq!(strings(&back.recording, "/sensors/accel_z", "SeriesLines:names"), ["accel z", "true specific force z"]);
     assert_eq!(instances(&back.recording, "/sensors/gyro", scalars), [6]);
     assert_eq!(
         strings(&back.recording, "/sensors/gyro", "SeriesLines:names"),
