@@ -432,7 +432,7 @@ fn layout(estimators: &[String], varied: &[String], worst: &str) -> crate::recor
         .map(|param| {
             let view = TimeSeriesView::new(format!("{param} |error| over runs [log10 %]: median, p5–p95"))
                 .with_contents(estimators.iter().map(|name| format!("+ /mc/error/{param}/{name}/**")));
-            props.time_series(view, Some(LOG_ERROR_RANGE), None)
+            props.time_series(view, Some(LOG_ERROR_RANGE))
         })
         .collect();
     let summary = TextDocumentView::new("Study summary").with_contents(["+ /mc/summary"]);
@@ -452,7 +452,7 @@ fn layout(estimators: &[String], varied: &[String], worst: &str) -> crate::recor
             let title = format!("{param}: runs per bin of final |error| [log10 %: −2 = 0.01 %, 0 = 1 %] · {key}");
             let view = BarChartView::new(title)
                 .with_contents(estimators.iter().map(|name| format!("+ /mc/final_error/{param}/{name}")));
-            props.legend(view.into(), None)
+            props.hide_legend(view.into())
         })
         .collect();
 

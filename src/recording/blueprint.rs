@@ -1,7 +1,7 @@
 //! The viewer layout shipped with every recording, built in code from the entity paths of [`super::paths`].
 //!
 //! Tabs: *Overview* (3D world and the run's summary beside, per parameter, |error| of every law on a log scale
-//! (`convergence/a{i}`), led by the largest |error| of a1…a7 per law, the only plot with a legend; the time cursor
+//! (`convergence/a{i}`), led by the largest |error| of a1…a7 per law, whose title names each law's colour; the time cursor
 //! follows the end of the data, so the 3D view shows where the flight ended), *Parameters* (one plot per parameter
 //! with the truth and every estimate, y range clamped to a band around the truth when it is known: the sign of an
 //! error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block of P and the
@@ -9,9 +9,9 @@
 //! against true rates, accelerometer x, y and z apart against true specific force) and *Inputs* (commanded against
 //! applied U1…U4, motor speeds, true velocity).
 //!
-//! Every law keeps its colour in every plot, so the per-parameter plots carry no legend (it would cover a third
-//! of their curves); the legend of the overview's first plot names the colours. The other plots of several lines
-//! hide theirs too (noisy sensors and inputs fill the plot) and name the lines and colours in their titles.
+//! Every law keeps its colour in every plot, so no plot carries a legend (it would cover a third of the curves);
+//! the title of the overview's first plot and the summary's tables name each law's colour, and hovering a line
+//! names it. The other plots of several lines name their lines and colours in their titles too.
 //! rerun 0.36's Rust [`TimeSeriesView`] has no setter for the y axis or the legend: [`Layout`] keeps those view
 //! properties (`ScalarAxis`, `PlotLegend`, logged at `view/{id}/{archetype}` as the Python SDK does) and
 //! [`Layout::send`] adds them to the blueprint store the SDK builds.
@@ -24,7 +24,6 @@ use rerun::blueprint::{
     TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::external::re_sdk_types::blueprint::archetypes::{PlotLegend, ScalarAxis};
-use rerun::external::re_sdk_types::blueprint::components::Corner2D;
 use rerun::log::LogMsg;
 use rerun::{AsComponents as _, EntityPath, RecordingStream, RecordingStreamBuilder, SerializedComponentBatch};
 
@@ -35,10 +34,9 @@ use super::paths;
 /// 300 %. The flight's per-parameter log plots use the automatic range: their values are clamped to 0.0001–1000 %.
 pub const LOG_ERROR_RANGE: [f64; 2] = [-3.0, 2.5];
 
-/// Visible range of the plot of each law's largest |error|: log10 of the error in %, from 0.00001 % to 300 %. The
-/// largest of seven errors rarely falls below 0.01 % (−2): the lower half stays free for the legend, at the right
-/// where the curves have settled.
-pub const LARGEST_LOG_ERROR_RANGE: [f64; 2] = [-5.0, 2.5];
+/// Visible range of the plot of each law's largest |error|: log10 of the error in %, from 0.0001 % (the floor of
+/// the recorded values) to 300 %, cutting off only the first transient's top.
+pub const LARGEST_LOG_ERROR_RANGE: [f64; 2] = [-4.0, 2.5];
 
 /// Half-width of the visible band around the truth in the parameter plots, as a share of the parameter's error
 /// scale ([`crate::metric::error_scale`]): ±25 %.
@@ -66,13 +64,8 @@ impl std::fmt::Debug for Layout {
 pub(crate) struct Properties(Vec<(EntityPath, Vec<SerializedComponentBatch>)>);
 
 impl Properties {
-    /// `view` as a container item, with a y range (`None`: automatic) and a legend (`None`: hidden).
-    pub(crate) fn time_series(
-        &mut self,
-        view: TimeSeriesView,
-        y_range: Option<[f64; 2]>,
-        legend: Option<Corner2D>,
-    ) -> ContainerLike {
+    /// `view` as a container item, with a y range (`None`: automatic) and its legend hidden.
+    pub(crate) fn time_series(&mut self, view: TimeSeriesView, y_range: Option<[f64; 2]>) -> ContainerLike {
         let item: ContainerLike = view.into();
         if let ContainerLike::View(view) = &item
             && let Some(range) = y_range.filter(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo < hi)
@@ -81,18 +74,14 @@ impl Properties {
             let entity = view.blueprint_path().join(&EntityPath::from_single_string("ScalarAxis"));
             self.0.push((entity, axis.as_serialized_batches()));
         }
-        self.legend(item, legend)
+        self.hide_legend(item)
     }
 
-    /// A plot (time series or bar chart) with its legend in `corner` (`None`: hidden).
-    pub(crate) fn legend(&mut self, item: ContainerLike, corner: Option<Corner2D>) -> ContainerLike {
+    /// A plot (time series or bar chart) with its legend hidden: the viewer shows one by default, over the curves.
+    pub(crate) fn hide_legend(&mut self, item: ContainerLike) -> ContainerLike {
         if let ContainerLike::View(view) = &item {
-            let plot_legend = match corner {
-                Some(corner) => PlotLegend::new().with_visible(true).with_corner(corner),
-                None => PlotLegend::new().with_visible(false),
-            };
             let entity = view.blueprint_path().join(&EntityPath::from_single_string("PlotLegend"));
-            self.0.push((entity, plot_legend.as_serialized_batches()));
+            self.0.push((entity, PlotLegend::new().with_visible(false).as_serialized_batches()));
         }
         item
     }
@@ -167,12 +156,12 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
         .with_contents([paths::include_subtree(&paths::world())]);
     let summary = TextDocumentView::new("Summary").with_contents([paths::include(&paths::summary())]);
     let left = Vertical::new([world.into(), summary.into()]).with_row_shares([1.0, 1.0]);
+    // No legend here either: in a plot a fifth of the window high, five laws' legend covered the settled curves.
     let mut convergence = vec![
         props.time_series(
-            TimeSeriesView::new("Largest |error| of a1…a7 per law [log10 %]: 0 = 1 %, −1 = 0.1 %")
+            TimeSeriesView::new(format!("Largest |error| of a1…a7 [log10 %, 0 = 1 %]: {}", law_colours(estimators)))
                 .with_contents([paths::include(&paths::largest_log_error())]),
             Some(LARGEST_LOG_ERROR_RANGE),
-            Some(Corner2D::RightBottom),
         ),
     ];
     convergence.extend((0..NUM_PARAMS).map(|i| log_error_view(&mut props, i)));
@@ -188,14 +177,14 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     for &name in estimators {
         let lambda = TimeSeriesView::new(format!("λmin of P [log10 of Y²·s], {name}: {blocks}"))
             .with_contents([paths::include(&paths::lambda_min(name))]);
-        excitation.push(props.time_series(lambda, None, None));
+        excitation.push(props.time_series(lambda, None));
         let rse = TimeSeriesView::new(format!("Rel. std. error [log10 %], {name}: {blocks}"))
             .with_contents([paths::include(&paths::relative_standard_error(name))]);
-        excitation.push(props.time_series(rse, None, None));
+        excitation.push(props.time_series(rse, None));
     }
     let active = TimeSeriesView::new(format!("Estimator fed (1) or not (0): {}", law_colours(estimators)))
         .with_contents([paths::include(&paths::estimators_active())]);
-    excitation.push(props.time_series(active, None, None));
+    excitation.push(props.time_series(active, None));
     let excitation = Grid::new(excitation).with_grid_columns(2);
 
     let sensors = Grid::new([
@@ -253,7 +242,7 @@ fn param_view(props: &mut Properties, index: usize, truth: Option<&TruthRange>) 
         [lo - band, hi + band]
     });
     let name = format!("{} (grey: truth)", paths::param_name(index));
-    props.time_series(TimeSeriesView::new(name).with_origin(paths::param(index)).with_contents(contents), range, None)
+    props.time_series(TimeSeriesView::new(name).with_origin(paths::param(index)).with_contents(contents), range)
 }
 
 /// Parameter `a{index + 1}`: log10 of |error| [%] of every estimate (one entity, a line per law; the values are
@@ -261,12 +250,12 @@ fn param_view(props: &mut Properties, index: usize, truth: Option<&TruthRange>) 
 fn log_error_view(props: &mut Properties, index: usize) -> ContainerLike {
     let view = TimeSeriesView::new(format!("{} |error| [log10 %]", paths::param_name(index)))
         .with_contents([paths::include(&paths::param_log_error(index))]);
-    props.time_series(view, None, None)
+    props.time_series(view, None)
 }
 
 /// One plot of one entity (all its lines, named in `title`), legend hidden.
 fn hidden_legend(props: &mut Properties, title: String, entity: &rerun::EntityPath) -> ContainerLike {
-    props.time_series(TimeSeriesView::new(title).with_contents([paths::include(entity)]), None, None)
+    props.time_series(TimeSeriesView::new(title).with_contents([paths::include(entity)]), None)
 }
 
 /// The blocks of P and their colours, as the excitation plots draw them: `a1 orange, a2_a3 blue, …`.

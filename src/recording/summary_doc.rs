@@ -1,5 +1,6 @@
 //! The run's summary as a markdown document for the recording's `summary` entity: the flight line, two tables
-//! with one row per law (the final |error| of a1…a7 in %, the time from which it stays within 5 %) and the verdict
+//! with one row per law (its line's colour in the plots, the final |error| of a1…a7 in %, the time from which it
+//! stays within 5 %) and the verdict
 //! of every expectation, failures first — the numbers `quadest run` prints, in the viewer beside the plots.
 
 use std::fmt::Write as _;
@@ -111,11 +112,12 @@ fn table(out: &mut String, title: &str, names: &[&str], cell: impl Fn(&str, &str
     }
     let params: Vec<String> = (0..PARAMETER_COUNT).map(paths::param_name).collect();
     let _ = writeln!(out, "### {title}\n");
-    let _ = writeln!(out, "| law | {} |", params.join(" | "));
-    let _ = writeln!(out, "|---|{}", "---:|".repeat(PARAMETER_COUNT));
-    for name in names {
+    let _ = writeln!(out, "| law | line | {} |", params.join(" | "));
+    let _ = writeln!(out, "|---|---|{}", "---:|".repeat(PARAMETER_COUNT));
+    // The plots colour the laws in trace order, as `names` lists them.
+    for (name, colour) in names.iter().zip(super::PALETTE_NAMES.iter().cycle()) {
         let cells: Vec<String> = params.iter().map(|p| cell(name, p)).collect();
-        let _ = writeln!(out, "| {name} | {} |", cells.join(" | "));
+        let _ = writeln!(out, "| {name} | {colour} | {} |", cells.join(" | "));
     }
 }
 

@@ -309,7 +309,14 @@ fn recording_round_trips_series_timeline_properties_and_blueprint() {
     assert_eq!(instances(&back.recording, "/convergence/a3", scalars), [2], "one line per law");
     assert_eq!(strings(&back.recording, "/convergence/a3", "SeriesLines:names"), ["adaptive", "rls"]);
     let summary = strings(&back.recording, "/summary", "TextDocument:text").concat();
-    assert!(summary.contains("| adaptive |") && summary.contains("| rls |"), "{summary}");
+    // Each law's row names its line's colour, as does the first plot's title: no plot has a legend.
+    assert!(summary.contains("| adaptive | orange |") && summary.contains("| rls | blue |"), "{summary}");
+    assert!(
+        views
+            .iter()
+            .any(|(_, (_, name))| name.starts_with("Largest |error|") && name.ends_with(": adaptive orange, rls blue")),
+        "{views:?}"
+    );
     assert_eq!(strings(&back.recording, "/summary", "TextDocument:media_type"), ["text/markdown"]);
     // Truth is 4.0, every estimate 0.9 × (k + 1) = 0.9 for a1: |error| 77.5 %, log10 1.889 — for both laws, but
     // rls has a gap (NaN) over its first samples instead of dropping adaptive's.
