@@ -56,7 +56,7 @@ use rerun::external::re_log_encoding::EncodeError;
 
 pub(crate) use self::blueprint::Properties;
 pub use self::blueprint::{LARGEST_LOG_ERROR_RANGE, LOG_ERROR_RANGE, Layout, TRUTH_BAND_SHARE, TruthRange, blueprint};
-pub(crate) use self::send::{PALETTE, PALETTE_NAMES};
+pub(crate) use self::send::{PALETTE, PALETTE_NAMES, law_style};
 use self::sink::EncodingSink;
 pub use self::summary_doc::run_markdown;
 use crate::trace::{RecordingMeta, Trace};

@@ -9,9 +9,10 @@
 //! against true rates, accelerometer x, y and z apart against true specific force) and *Inputs* (commanded against
 //! applied U1…U4, motor speeds, true velocity).
 //!
-//! Every law keeps its colour in every plot, so no plot carries a legend (it would cover a third of the curves);
-//! the title of the overview's first plot and the summary's tables name each law's colour, and hovering a line
-//! names it. The other plots of several lines name their lines and colours in their titles too.
+//! Every law keeps its look in every plot (its colour, and past twelve laws a wide translucent line:
+//! `law_style`), so no plot carries a legend (it would cover a third of the curves); the title of the overview's
+//! first plot and the summary's tables name each law's line, and hovering a line names it. The other plots of
+//! several lines name their lines and colours in their titles too.
 //! rerun 0.36's Rust [`TimeSeriesView`] has no setter for the y axis or the legend: [`Layout`] keeps those view
 //! properties (`ScalarAxis`, `PlotLegend`, logged at `view/{id}/{archetype}` as the Python SDK does) and
 //! [`Layout::send`] adds them to the blueprint store the SDK builds.
@@ -266,6 +267,6 @@ fn block_colours() -> String {
 
 /// Every law and its colour, as every per-law plot draws them: `adaptive orange, rls blue, …`.
 fn law_colours(estimators: &[&str]) -> String {
-    let colours = super::PALETTE_NAMES.iter().cycle();
-    estimators.iter().zip(colours).map(|(name, colour)| format!("{name} {colour}")).collect::<Vec<_>>().join(", ")
+    let styles = estimators.iter().enumerate().map(|(e, name)| format!("{name} {}", super::law_style(e).name));
+    styles.collect::<Vec<_>>().join(", ")
 }

@@ -29,17 +29,60 @@ use crate::trace::{RecordingMeta, Trace};
 
 /// Colour of true values.
 const TRUTH_COLOR: Rgba32 = Rgba32::from_rgb(200, 200, 200);
-/// Colours of estimators (cycled), measured and commanded series.
-pub(crate) const PALETTE: [Rgba32; 6] = [
+/// Colours of estimators (cycled, see [`law_style`]), measured and commanded series: twelve that stay apart on the
+/// viewer's dark background and from the grey of true values.
+pub(crate) const PALETTE: [Rgba32; 12] = [
     Rgba32::from_rgb(230, 120, 20),
     Rgba32::from_rgb(40, 130, 230),
     Rgba32::from_rgb(60, 180, 75),
     Rgba32::from_rgb(190, 80, 200),
     Rgba32::from_rgb(220, 50, 50),
     Rgba32::from_rgb(20, 180, 180),
+    Rgba32::from_rgb(235, 200, 40),
+    Rgba32::from_rgb(250, 150, 200),
+    Rgba32::from_rgb(160, 100, 50),
+    Rgba32::from_rgb(170, 230, 70),
+    Rgba32::from_rgb(150, 140, 255),
+    Rgba32::from_rgb(120, 120, 30),
 ];
 /// Names of the [`PALETTE`] colours, for text that refers to them.
-pub(crate) const PALETTE_NAMES: [&str; 6] = ["orange", "blue", "green", "purple", "red", "teal"];
+pub(crate) const PALETTE_NAMES: [&str; 12] =
+    ["orange", "blue", "green", "purple", "red", "teal", "yellow", "pink", "brown", "lime", "lavender", "olive"];
+/// Width [UI points] of the lines of laws in the first round through [`PALETTE`] where a plot also holds thicker
+/// ones (otherwise the viewer's default).
+const THIN_LINE_WIDTH: f32 = 1.0;
+/// Extra width [UI points] of a law's line per round through [`PALETTE`]: the 13th to 24th laws are drawn 3
+/// wide, the 25th to 36th 5 wide.
+const THICKER_PER_ROUND: f32 = 2.0;
+/// Opacity (of 255) of the wide lines of the later rounds through [`PALETTE`].
+const WIDE_LINE_ALPHA: u8 = 120;
+
+/// How every plot draws law `index` (trace order), and the words the titles and tables use for it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LawStyle {
+    /// Line colour: [`PALETTE`]`[index % 12]`, translucent ([`WIDE_LINE_ALPHA`]) after the first round.
+    pub(crate) color: Rgba32,
+    /// Line width [UI points]: `None` (the viewer's default) in the first round through the palette, then
+    /// [`THIN_LINE_WIDTH`] + [`THICKER_PER_ROUND`] per round, so that no two laws share a look.
+    pub(crate) width: Option<f32>,
+    /// `orange`, then `orange wide`, `orange wide ×2`… for the later rounds.
+    pub(crate) name: String,
+}
+
+/// The style of law `index` (trace order): see [`LawStyle`].
+pub(crate) fn law_style(index: usize) -> LawStyle {
+    let (round, k) = (index / PALETTE.len(), index % PALETTE.len());
+    let name = match round {
+        0 => PALETTE_NAMES[k].to_owned(),
+        1 => format!("{} wide", PALETTE_NAMES[k]),
+        r => format!("{} wide ×{r}", PALETTE_NAMES[k]),
+    };
+    let width = (round > 0).then(|| THIN_LINE_WIDTH + THICKER_PER_ROUND * round as f32);
+    let [r, g, b, _] = PALETTE[k].to_array();
+    // A wide line is translucent, so it neither hides the thin lines under it nor outweighs them.
+    let color = if round == 0 { PALETTE[k] } else { Rgba32::from_unmultiplied_rgba(r, g, b, WIDE_LINE_ALPHA) };
+    LawStyle { color, width, name }
+}
 /// Colours of x, y, z.
 const AXIS_COLORS: [Rgba32; 3] =
     [Rgba32::from_rgb(220, 60, 60), Rgba32::from_rgb(60, 180, 75), Rgba32::from_rgb(40, 130, 230)];
@@ -102,10 +145,12 @@ enum Source {
     Active(usize),
 }
 
-/// One line of a plot: its legend name, colour and where its values come from.
+/// One line of a plot: its legend name, colour, width (`None`: the viewer's default) and where its values come
+/// from.
 struct Line {
     label: String,
     color: Rgba32,
+    width: Option<f32>,
     source: Source,
 }
 
@@ -123,8 +168,18 @@ struct Series {
 impl Series {
     /// An entity drawn as several lines (instances, in this order).
     fn new(entity: EntityPath, lines: impl IntoIterator<Item = (String, Rgba32, Source)>) -> Self {
-        let lines = lines.into_iter().map(|(label, color, source)| Line { label, color, source }).collect();
+        let lines =
+            lines.into_iter().map(|(label, color, source)| Line { label, color, width: None, source }).collect();
         Self { entity, lines, gaps: false, stride: 1 }
+    }
+
+    /// An entity with one line per law (`lines` in trace order), each in its [`law_style`], after the `first`
+    /// lines (e.g. the truth).
+    fn with_law_widths(mut self, first: usize) -> Self {
+        for (e, line) in self.lines.iter_mut().skip(first).enumerate() {
+            line.width = law_style(e).width;
+        }
+        self
     }
 
     /// An entity drawn as several independent lines (a line without a value at a sample has a gap there).
@@ -139,9 +194,15 @@ impl Series {
 
     /// The legend names and colours, sent once, with the series' first row.
     fn style(&self) -> SeriesLines {
-        SeriesLines::new()
+        let style = SeriesLines::new()
             .with_names(self.lines.iter().map(|l| l.label.as_str()))
-            .with_colors(self.lines.iter().map(|l| Color::from(l.color)))
+            .with_colors(self.lines.iter().map(|l| Color::from(l.color)));
+        // Widths only where some line is not of the default width (more laws than colours).
+        if self.lines.iter().any(|l| l.width.is_some()) {
+            style.with_widths(self.lines.iter().map(|l| l.width.unwrap_or(THIN_LINE_WIDTH)))
+        } else {
+            style
+        }
     }
 
     /// The times and the row-major values (one per line) of the samples in `rows` at which every line is finite
@@ -277,21 +338,20 @@ fn catalog(estimators: &[&str]) -> Vec<Series> {
         estimators
             .iter()
             .enumerate()
-            .map(|(e, &name)| (name.to_owned(), PALETTE[e % PALETTE.len()], source(e)))
+            .map(|(e, &name)| (name.to_owned(), law_style(e).color, source(e)))
             .collect::<Vec<_>>()
     };
     for i in 0..PARAMETER_COUNT {
         let truth = ("truth".to_owned(), TRUTH_COLOR, Source::Truth(i));
-        all.push(Series::independent(
-            paths::param(i),
-            std::iter::once(truth).chain(per_law(&|e| Source::Estimate(e, i))),
-        ));
+        let lines = std::iter::once(truth).chain(per_law(&|e| Source::Estimate(e, i)));
+        all.push(Series::independent(paths::param(i), lines).with_law_widths(1));
     }
     for i in 0..PARAMETER_COUNT {
-        all.push(Series::overview(paths::param_log_error(i), per_law(&|e| Source::LogError(e, i))));
+        let lines = per_law(&|e| Source::LogError(e, i));
+        all.push(Series::overview(paths::param_log_error(i), lines).with_law_widths(0));
     }
-    all.push(Series::overview(paths::largest_log_error(), per_law(&Source::WorstLogError)));
-    all.push(Series::new(paths::estimators_active(), per_law(&Source::Active)));
+    all.push(Series::overview(paths::largest_log_error(), per_law(&Source::WorstLogError)).with_law_widths(0));
+    all.push(Series::new(paths::estimators_active(), per_law(&Source::Active)).with_law_widths(0));
     for (e, &name) in estimators.iter().enumerate() {
         all.push(Series::new(
             paths::lambda_min(name),
@@ -571,4 +631,25 @@ fn arm_length_m(meta: &RecordingMeta) -> f64 {
     let from_rotors =
         meta.rotor_positions_body_m.iter().map(|r| r.iter().map(|c| c * c).sum::<f64>().sqrt()).fold(0.0, f64::max);
     if from_rotors.is_finite() && from_rotors > 0.0 { from_rotors } else { FALLBACK_ARM_LENGTH_M }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_two_of_the_first_36_laws_share_a_look_or_a_name() {
+        let styles: Vec<LawStyle> = (0..36).map(law_style).collect();
+        for (a, sa) in styles.iter().enumerate() {
+            for sb in &styles[a + 1..] {
+                assert!(sa.color != sb.color || sa.width != sb.width, "{sa:?} and {sb:?}");
+                assert_ne!(sa.name, sb.name);
+            }
+        }
+        assert_eq!(law_style(0), LawStyle { color: PALETTE[0], width: None, name: "orange".to_owned() });
+        assert_eq!(law_style(13).name, "blue wide");
+        assert_eq!(law_style(25).width, Some(THIN_LINE_WIDTH + 2.0 * THICKER_PER_ROUND));
+        // The palette's colours are distinct, and none is the grey of true values.
+        assert!(PALETTE.iter().enumerate().all(|(i, c)| PALETTE[i + 1..].iter().all(|d| d != c) && *c != TRUTH_COLOR));
+    }
 }

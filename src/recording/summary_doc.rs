@@ -114,10 +114,10 @@ fn table(out: &mut String, title: &str, names: &[&str], cell: impl Fn(&str, &str
     let _ = writeln!(out, "### {title}\n");
     let _ = writeln!(out, "| law | line | {} |", params.join(" | "));
     let _ = writeln!(out, "|---|---|{}", "---:|".repeat(PARAMETER_COUNT));
-    // The plots colour the laws in trace order, as `names` lists them.
-    for (name, colour) in names.iter().zip(super::PALETTE_NAMES.iter().cycle()) {
+    // The plots style the laws in trace order, as `names` lists them.
+    for (e, name) in names.iter().enumerate() {
         let cells: Vec<String> = params.iter().map(|p| cell(name, p)).collect();
-        let _ = writeln!(out, "| {name} | {colour} | {} |", cells.join(" | "));
+        let _ = writeln!(out, "| {name} | {} | {} |", super::law_style(e).name, cells.join(" | "));
     }
 }
 
