@@ -77,7 +77,7 @@ pub(crate) fn law_style(index: usize) -> LawStyle {
         1 => format!("{} wide", PALETTE_NAMES[k]),
         r => format!("{} wide ×{r}", PALETTE_NAMES[k]),
     };
-    let width = (round > 0).then(|| THIN_LINE_WIDTH + THICKER_PER_ROUND * round as f32);
+    let width = (round > 0).then_some(THIN_LINE_WIDTH + THICKER_PER_ROUND * round as f32);
     let [r, g, b, _] = PALETTE[k].to_array();
     // A wide line is translucent, so it neither hides the thin lines under it nor outweighs them.
     let color = if round == 0 { PALETTE[k] } else { Rgba32::from_unmultiplied_rgba(r, g, b, WIDE_LINE_ALPHA) };
