@@ -1,13 +1,14 @@
 //! The viewer layout shipped with every recording, built in code from the entity paths of [`super::paths`].
 //!
 //! Tabs: *Overview* (3D world and the run's summary beside, per parameter, |error| of every law on a log scale
-//! (`convergence/a{i}`), led by the largest |error| of a1…a7 per law, whose title names each law's colour; the time cursor
-//! follows the end of the data, so the 3D view shows where the flight ended), *Parameters* (one plot per parameter
-//! with the truth and every estimate, y range clamped to a band around the truth when it is known: the sign of an
-//! error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block of P and the
-//! relative standard error of each block, both on a log scale; when each estimator was fed), *Sensors* (gyro
-//! against true rates, accelerometer x, y and z apart against true specific force) and *Inputs* (commanded against
-//! applied U1…U4, motor speeds, true velocity).
+//! (`convergence/a{i}`), led by the largest |error| of a1…a7 per law, whose title names each law's colour; the
+//! time cursor follows the end of the data, so the 3D view shows where the flight ended), *Parameters* (one plot
+//! per parameter with the truth and every estimate, y range clamped to a band around the truth when it is known:
+//! the sign of an error is read there, its size on the Overview), *Excitation* (per estimator, λmin of each block
+//! of P and the relative standard error of each block, both on a log scale, on one page for up to
+//! [`EXCITATION_ESTIMATORS_ON_ONE_PAGE`] estimators and a tab each beyond; when each estimator was fed), *Sensors*
+//! (gyro against true rates, accelerometer x, y and z apart against true specific force) and *Inputs* (commanded
+//! against applied U1…U4, motor speeds, true velocity).
 //!
 //! Every law keeps its look in every plot (its colour, and past twelve laws a wide translucent line:
 //! `law_style`), so no plot carries a legend (it would cover a third of the curves); the title of the overview's
@@ -38,6 +39,10 @@ pub const LOG_ERROR_RANGE: [f64; 2] = [-3.0, 2.5];
 /// Visible range of the plot of each law's largest |error|: log10 of the error in %, from 0.0001 % (the floor of
 /// the recorded values) to 300 %, cutting off only the first transient's top.
 pub const LARGEST_LOG_ERROR_RANGE: [f64; 2] = [-4.0, 2.5];
+
+/// Most estimators whose excitation plots share the *Excitation* tab's one page; with more, each estimator's two
+/// plots get a tab of their own inside it (on one page, 17 estimators' plots were each a line of text high).
+pub const EXCITATION_ESTIMATORS_ON_ONE_PAGE: usize = 4;
 
 /// Half-width of the visible band around the truth in the parameter plots, as a share of the parameter's error
 /// scale ([`crate::metric::error_scale`]): ±25 %.
@@ -174,19 +179,26 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     // Plots of several lines name them in the title and hide the legend, which would cover curves filling the
     // plot (noisy sensors, inputs, λmin blocks that level off).
     let blocks = block_colours();
-    let mut excitation: Vec<ContainerLike> = Vec::new();
+    let mut per_estimator: Vec<(&str, [ContainerLike; 2])> = Vec::new();
     for &name in estimators {
         let lambda = TimeSeriesView::new(format!("λmin of P [log10 of Y²·s], {name}: {blocks}"))
             .with_contents([paths::include(&paths::lambda_min(name))]);
-        excitation.push(props.time_series(lambda, None));
         let rse = TimeSeriesView::new(format!("Rel. std. error [log10 %], {name}: {blocks}"))
             .with_contents([paths::include(&paths::relative_standard_error(name))]);
-        excitation.push(props.time_series(rse, None));
+        per_estimator.push((name, [props.time_series(lambda, None), props.time_series(rse, None)]));
     }
     let active = TimeSeriesView::new(format!("Estimator fed (1) or not (0): {}", law_colours(estimators)))
         .with_contents([paths::include(&paths::estimators_active())]);
-    excitation.push(props.time_series(active, None));
-    let excitation = Grid::new(excitation).with_grid_columns(2);
+    let active = props.time_series(active, None);
+    let excitation: ContainerLike = if per_estimator.len() <= EXCITATION_ESTIMATORS_ON_ONE_PAGE {
+        let mut cells: Vec<ContainerLike> = per_estimator.into_iter().flat_map(|(_, plots)| plots).collect();
+        cells.push(active);
+        Grid::new(cells).with_grid_columns(2).with_name("Excitation").into()
+    } else {
+        let pages = per_estimator.into_iter().map(|(name, plots)| Horizontal::new(plots).with_name(name).into());
+        let pages: Vec<ContainerLike> = pages.collect();
+        Vertical::new([Tabs::new(pages).into(), active]).with_row_shares([3.0, 1.0]).with_name("Excitation").into()
+    };
 
     let sensors = Grid::new([
         hidden_legend(
@@ -226,7 +238,7 @@ pub fn blueprint(estimators: &[&str], truth: Option<&TruthRange>) -> Layout {
     let tabs = Tabs::new([
         overview.with_name("Overview").into(),
         params.with_name("Parameters").into(),
-        excitation.with_name("Excitation").into(),
+        excitation,
         sensors.with_name("Sensors").into(),
         inputs.with_name("Inputs").into(),
     ]);
