@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use quadest::recording::{self, RecordingError};
 use quadest::trace::{EstimatorTrace, RecordingMeta, Trace};
-use rerun::external::arrow::array::{Array, StringArray, UInt64Array};
+use rerun::external::arrow::array::{Array, Float32Array, StringArray, UInt64Array};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::time::TimeType;
@@ -435,6 +435,38 @@ fn empty_trace_still_writes_properties_and_blueprint() {
     let back = read(&path);
     assert_eq!(strings(&back.recording, "/__properties/scenario", "yaml"), [YAML]);
     assert_eq!(back.blueprint_stores.len(), 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn many_estimators_get_an_excitation_page_each_and_a_look_each() {
+    let dir = unique_dir("many");
+    let names: Vec<String> = (0..14).map(|k| format!("law{k}")).collect();
+    let mut many = trace();
+    many.estimators = names.iter().map(|n| estimator(n, 0)).collect();
+    let back = read(&recording::write_rrd(&dir.join("many.rrd"), &many, &meta()).unwrap());
+    assert_blueprint_entities_exist_at_least(&back, 7 + 2 * names.len());
+    // Past four estimators each has a page (a named container) inside the Excitation tab.
+    let containers: BTreeSet<String> = back
+        .blueprint
+        .iter()
+        .flat_map(|c| strings(std::slice::from_ref(c), &c.entity_path().to_string(), "ContainerBlueprint:display_name"))
+        .collect();
+    assert!(names.iter().all(|n| containers.contains(n)), "{containers:?}");
+    // Twelve colours, then the same colours drawn wide: the 13th law is named and drawn apart from the first.
+    let summary = strings(&back.recording, "/summary", "TextDocument:text").concat();
+    assert!(summary.contains("| law0 | orange |") && summary.contains("| law12 | orange wide |"), "{summary}");
+    let widths = rerun::SeriesLines::descriptor_widths().component;
+    let drawn: Vec<f32> = back
+        .recording
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/convergence/a1")
+        .filter_map(|c| c.raw_component_array(widths))
+        .flat_map(|a| a.as_any().downcast_ref::<Float32Array>().map(|f| f.values().to_vec()))
+        .flatten()
+        .collect();
+    assert_eq!(drawn.len(), names.len(), "one width per law, once: {drawn:?}");
+    assert!(drawn[12] > drawn[0] && drawn[13] > drawn[1], "{drawn:?}");
     fs::remove_dir_all(&dir).unwrap();
 }
 
