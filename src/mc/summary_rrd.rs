@@ -160,6 +160,13 @@ fn estimator_colors(k: usize) -> (Color, Color) {
     (Color::from_rgb(r, g, b), Color::from_unmultiplied_rgba(r, g, b, 150))
 }
 
+/// Every estimator and its colour of [`estimator_colors`], for the texts that name them: `adaptive orange, rls blue`.
+fn colour_key(estimators: &[String]) -> String {
+    let key =
+        estimators.iter().enumerate().map(|(k, name)| format!("{name} {}", PALETTE_NAMES[k % PALETTE_NAMES.len()]));
+    key.collect::<Vec<_>>().join(", ")
+}
+
 /// The p5/median/p95 envelope of every estimator's error curves, per parameter.
 fn send_envelopes(rec: &RecordingStream, study: &Study<'_>) -> Result<(), Box<dyn std::error::Error>> {
     let results = study.results;
@@ -378,17 +385,11 @@ fn markdown(study: &Study<'_>, summary: &StudySummary, verdicts: &[Verdict], wor
             let _ = writeln!(out, "- {} {}", if v.passed { "PASS" } else { "**FAIL**" }, v.message);
         }
     }
-    let colours: Vec<String> = study
-        .estimators
-        .iter()
-        .enumerate()
-        .map(|(k, name)| format!("{name} {}", PALETTE_NAMES[k % PALETTE_NAMES.len()]))
-        .collect();
     let _ = writeln!(
         out,
         "\nLines and bars: {}; lines thick: median over runs, shaded between thin lines: p5 to p95. Final-error bins are a quarter \
          decade wide from 0.001 % to 1000 %; errors beyond either end are counted in the end bins.\n",
-        if colours.is_empty() { "none".to_owned() } else { colours.join(", ") }
+        if study.estimators.is_empty() { "none".to_owned() } else { colour_key(&study.estimators) }
     );
     let pct = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |v| fmt_percent(100.0 * v));
     for (name, params) in &summary.estimators {
@@ -440,12 +441,7 @@ fn layout(estimators: &[String], varied: &[String], worst: &str) -> crate::recor
         .with_column_shares([1.0, 2.0]);
 
     // A bar chart's legend names entity paths: the colours are named in the titles instead.
-    let key: Vec<String> = estimators
-        .iter()
-        .enumerate()
-        .map(|(k, name)| format!("{name} {}", PALETTE_NAMES[k % PALETTE_NAMES.len()]))
-        .collect();
-    let key = key.join(", ");
+    let key = colour_key(estimators);
     let histograms: Vec<ContainerLike> = quadest_estimator::PARAMETER_NAMES
         .iter()
         .map(|param| {
