@@ -216,7 +216,10 @@ fn send_envelopes(rec: &RecordingStream, study: &Study<'_>) -> Result<(), Box<dy
                 format!("{entity}/band"),
                 &SeriesLines::new()
                     .with_names(std::iter::repeat_n(format!("{name} p5–p95"), lines))
-                    .with_colors(std::iter::repeat_n(Color::from_unmultiplied_rgba(r, g, b, BAND_ALPHA), lines))
+                    .with_colors(std::iter::repeat_n(
+                        Color::from_unmultiplied_rgba(r, g, b, band_alpha(study.estimators.len())),
+                        lines,
+                    ))
                     .with_widths(std::iter::repeat_n(BAND_LINE_WIDTH, lines)),
             )?;
             let timeline = rerun::TimeColumn::new_duration_secs(crate::recording::SIM_TIMELINE, times);
@@ -239,8 +242,19 @@ const BAND_SPACING_DECADES: f64 = 0.125;
 const BAND_MAX_LINES: usize = 64;
 /// Width of a band's shading lines [UI points].
 const BAND_LINE_WIDTH: f32 = 8.0;
-/// Opacity of a band's shading lines (of 255): overlapping bands of two estimators stay readable.
-const BAND_ALPHA: u8 = 25;
+/// Opacity (of 255) shared by the shading lines of all estimators' bands in one plot: each estimator's lines get
+/// this over the number of estimators, within [`BAND_ALPHA_RANGE`], so that three overlapping bands do not blend
+/// to a grey that hides the medians (seen on `mc-dryden-moderate`), and one or two keep alpha 25.
+const BAND_ALPHA_SHARED: usize = 50;
+/// Least and greatest opacity of one estimator's shading lines.
+const BAND_ALPHA_RANGE: [usize; 2] = [8, 25];
+
+/// Opacity of each estimator's shading lines with `estimators` bands in a plot: see [`BAND_ALPHA_SHARED`].
+fn band_alpha(estimators: usize) -> u8 {
+    let [lo, hi] = BAND_ALPHA_RANGE;
+    // Within 8…25, so the cast is exact.
+    (BAND_ALPHA_SHARED / estimators.max(1)).clamp(lo, hi) as u8
+}
 
 /// The lines that shade the band between p5 and p95: rerun 0.36's time series draw lines and points only (no
 /// filled area, rerun-io/rerun#8919), so the band is drawn as evenly spaced lines from p5 to p95 at each time,
@@ -500,5 +514,12 @@ mod tests {
         // Never fewer than the two edges, never more than the cap.
         assert_eq!(band_lines(&[0.0, 0.0, 0.0]).len(), 2);
         assert_eq!(band_lines(&[-4.0, 0.0, 100.0]).len(), BAND_MAX_LINES);
+    }
+
+    #[test]
+    fn bands_get_fainter_as_more_estimators_share_a_plot() {
+        assert_eq!([band_alpha(0), band_alpha(1), band_alpha(2)], [25, 25, 25]);
+        assert_eq!(band_alpha(3), 16);
+        assert_eq!(band_alpha(40), 8);
     }
 }
